@@ -1,0 +1,46 @@
+# make install : system packages (Debian), .venv/, and affordpcl built and installed into it
+# make demo    : the main job on the built-in default scene
+# make test    : the C++ suite (ctest) and the Python suite (pytest)
+# make bench   : the benchmarks (installs the optional Open3D baseline)
+VENV    := .venv
+PY      := $(VENV)/bin/python
+BUILD   := build/cmake
+SOURCES := $(shell find cpp bindings python -type f -not -name '*.pyc') CMakeLists.txt pyproject.toml
+
+.PHONY: install demo test ctest pytest bench clean
+install: $(VENV)/.installed
+
+$(VENV)/.system-deps: scripts/install-system-deps.sh
+	bash scripts/install-system-deps.sh
+	@mkdir -p $(VENV) && touch $@
+
+$(VENV)/bin/python:
+	python3 -m venv $(VENV)
+
+# --no-build-isolation and a fixed build dir keep rebuilds incremental; the same
+# build dir also holds the C++ tests that `make test` runs with ctest.
+$(VENV)/.installed: $(VENV)/bin/python $(VENV)/.system-deps $(SOURCES)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
+	$(PY) -m pip install -q --no-build-isolation \
+	    -C build-dir=$(BUILD) -C cmake.define.AFFORDPCL_BUILD_TESTS=ON ".[test]"
+	touch $@
+
+demo: install
+	$(VENV)/bin/affordpcl demo
+
+ctest: install
+	cmake --build $(BUILD) --target affordpcl_tests
+	PATH=$(abspath $(VENV))/bin:$$PATH ctest --test-dir $(BUILD) --output-on-failure
+
+pytest: install
+	cd tests && PYTHONHASHSEED=0 ../$(VENV)/bin/python -m pytest -q -p no:cacheprovider
+
+test: ctest pytest
+
+bench: install
+	$(PY) -m pip install -q ".[bench]" --no-build-isolation -C build-dir=$(BUILD)
+	$(PY) benchmarks/perception.py
+
+clean:
+	rm -rf build $(VENV)

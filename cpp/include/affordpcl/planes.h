@@ -1,0 +1,65 @@
+// Removal of the big planes of a scene (table, wall, floor).
+//
+// Two paths: iterative RANSAC on any cloud, and PCL's organized multi-plane
+// segmentation for organized (H x W) clouds. Both return planes whose normal
+// faces the sensor at the origin (d > 0 in n.p + d = 0).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "affordpcl/cloud.h"
+
+namespace affordpcl {
+
+struct Plane {
+  Eigen::Vector4f coefficients;  ///< (a, b, c, d), unit normal, n.p + d = 0, d >= 0
+  Indices inliers;               ///< indices into the input cloud
+};
+
+struct PlaneRemovalResult {
+  std::vector<Plane> planes;  ///< largest first
+  Indices remaining;          ///< finite points in no plane, ascending
+};
+
+struct RansacPlaneParams {
+  int max_planes = 2;                ///< stop after this many planes
+  float distance_threshold = 0.006f;  ///< metres from the plane to count as inlier
+  // Depth noise of structured-light sensors grows with the square of the range,
+  // so beyond threshold_range metres from the sensor the inlier threshold grows
+  // as distance_threshold * (range / threshold_range)^2. 0 keeps it constant.
+  float threshold_range = 1.0f;
+  int min_inliers = 5000;            ///< a smaller plane is not "big": stop there
+  int max_iterations = 200;          ///< RANSAC hypotheses per plane
+  // Hypotheses are scored on a random subset of this many points; the final
+  // inliers are then selected over all points and the plane refitted to them.
+  // A plane holding a few percent of the cloud is still hit with certainty.
+  int sample_size = 4000;
+  unsigned seed = 0;
+};
+
+/// Iterative RANSAC over points[candidates] (all finite when candidates is empty).
+PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices& candidates,
+                                        const RansacPlaneParams& params);
+
+struct OrganizedPlaneParams {
+  int max_planes = 2;
+  float distance_threshold = 0.02f;   ///< metres (PCL's setDistanceThreshold)
+  float angular_threshold = 0.0524f;  ///< radians between normals of a region (3 degrees)
+  int min_inliers = 5000;
+  float max_curvature = 0.01f;  ///< points with higher surface curvature start no plane
+  // Integral-image normal estimation:
+  float max_depth_change_factor = 0.02f;
+  float normal_smoothing_size = 10.0f;  ///< pixels
+};
+
+/// PCL's OrganizedMultiPlaneSegmentation with integral-image normals. Requires
+/// an organized cloud (height > 1).
+PlaneRemovalResult remove_planes_organized(const PointsView& points,
+                                           const OrganizedPlaneParams& params);
+
+/// Least-squares plane through points[indices], oriented toward the origin.
+Eigen::Vector4f fit_plane(const PointsView& points, const Indices& indices);
+
+}  // namespace affordpcl

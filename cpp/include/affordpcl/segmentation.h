@@ -1,0 +1,53 @@
+// The whole scene pipeline of paper 1 section 4.6 / paper 2 section 3.1:
+// finite points -> optional voxel grid -> big planes removed -> object clusters
+// -> per object: properties, texlets and the relation-histogram descriptor.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "affordpcl/clusters.h"
+#include "affordpcl/planes.h"
+#include "affordpcl/properties.h"
+#include "affordpcl/texlets.h"
+
+namespace affordpcl {
+
+enum class PlaneMethod { None, Ransac, Organized };
+enum class ClusterMethod { Euclidean, Organized, Supervoxel };
+
+struct SceneParams {
+  // Voxel edge in metres; 0 keeps full resolution. With a voxel grid, planes and
+  // clusters are found on voxel centroids and mapped back to the input points.
+  float voxel_size = 0.0f;
+  PlaneMethod plane_method = PlaneMethod::Ransac;
+  RansacPlaneParams ransac;
+  OrganizedPlaneParams organized;
+  ClusterMethod cluster_method = ClusterMethod::Supervoxel;
+  EuclideanClusterParams euclidean;
+  SupervoxelParams supervoxel;
+  bool describe = true;  ///< compute texlets and the relation histogram per object
+  TexletParams texlets;
+  int angle_bins = 12;
+  int distance_bins = 12;
+  PropertyParams properties;
+};
+
+struct SceneObject {
+  Indices indices;                 ///< into the input cloud, ascending
+  ObjectProperties properties;
+  std::vector<float> descriptor;   ///< angle_bins * distance_bins; NaN when < 2 texlets
+  std::size_t n_texlets = 0;
+};
+
+struct SceneSegmentation {
+  std::vector<Plane> planes;
+  std::vector<SceneObject> objects;  ///< largest first
+  std::vector<std::pair<std::string, double>> timings_ms;  ///< per stage, in pipeline order
+};
+
+SceneSegmentation segment_objects(const PointsView& points, const ColorsView& colors,
+                                  const SceneParams& params);
+
+}  // namespace affordpcl

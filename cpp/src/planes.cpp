@@ -1,0 +1,170 @@
+#include "affordpcl/planes.h"
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include <Eigen/Eigenvalues>
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
+#include <pcl/segmentation/organized_multi_plane_segmentation.h>
+
+namespace affordpcl {
+namespace {
+
+Eigen::Vector4f oriented_toward_origin(Eigen::Vector4f plane) {
+  plane /= plane.head<3>().norm();
+  if (plane[3] < 0) plane = -plane;
+  return plane;
+}
+
+Indices within_distance(const PointsView& points, const Indices& candidates,
+                        const Eigen::Vector4f& plane, float threshold, float threshold_range) {
+  Indices out;
+  const float inverse_range2 = threshold_range > 0 ? 1.0f / (threshold_range * threshold_range) : 0;
+  for (int i : candidates) {
+    const auto p = points[i];
+    const float distance = std::abs(plane.head<3>().dot(p) + plane[3]);
+    const float scale = std::max(1.0f, p.squaredNorm() * inverse_range2);
+    if (distance <= threshold * scale) out.push_back(i);
+  }
+  return out;
+}
+
+Indices without(const Indices& sorted_all, const Indices& sorted_removed) {
+  Indices out;
+  out.reserve(sorted_all.size() - std::min(sorted_all.size(), sorted_removed.size()));
+  std::set_difference(sorted_all.begin(), sorted_all.end(), sorted_removed.begin(),
+                      sorted_removed.end(), std::back_inserter(out));
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector4f fit_plane(const PointsView& points, const Indices& indices) {
+  require(indices.size() >= 3, "a plane needs at least 3 points");
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : indices) mean += points[i].cast<double>();
+  mean /= static_cast<double>(indices.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (int i : indices) {
+    const Eigen::Vector3d d = points[i].cast<double>() - mean;
+    scatter.noalias() += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
+  const Eigen::Vector3d normal = solver.eigenvectors().col(0);
+  Eigen::Vector4f plane;
+  plane << normal.cast<float>(), static_cast<float>(-normal.dot(mean));
+  return oriented_toward_origin(plane);
+}
+
+PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices& candidates,
+                                        const RansacPlaneParams& params) {
+  require(params.max_planes >= 0, "max_planes must be >= 0");
+  require(params.distance_threshold > 0, "distance_threshold must be positive");
+  require(params.threshold_range >= 0, "threshold_range must be >= 0");
+  require(params.min_inliers >= 3, "min_inliers must be >= 3");
+  require(params.max_iterations >= 1, "max_iterations must be >= 1");
+  require(params.sample_size >= 3, "sample_size must be >= 3");
+
+  PlaneRemovalResult result;
+  result.remaining = candidates.empty() ? finite_indices(points) : candidates;
+  std::sort(result.remaining.begin(), result.remaining.end());
+  std::mt19937 rng(params.seed);
+
+  for (int p = 0; p < params.max_planes; ++p) {
+    Indices& pool = result.remaining;
+    if (pool.size() < static_cast<std::size_t>(params.min_inliers)) break;
+
+    // Random subset of the pool, drawn with replacement (cheaper; duplicates do
+    // not bias the hypothesis scores).
+    // RANSAC sees only the subset, copied into a small PCL cloud of its own.
+    auto sample = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    sample->resize(std::min<std::size_t>(params.sample_size, pool.size()));
+    std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+    for (auto& s : *sample) s.getVector3fMap() = points[pool[pick(rng)]];
+
+    auto model = pcl::make_shared<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(sample);
+    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.distance_threshold);
+    ransac.setMaxIterations(params.max_iterations);
+    if (!ransac.computeModel()) break;
+    Eigen::VectorXf coefficients;
+    ransac.getModelCoefficients(coefficients);
+    if (coefficients.size() != 4) break;
+
+    Eigen::Vector4f plane = oriented_toward_origin(coefficients.head<4>());
+    Indices inliers =
+        within_distance(points, pool, plane, params.distance_threshold, params.threshold_range);
+    if (inliers.size() < static_cast<std::size_t>(params.min_inliers)) break;
+    // Refit to all inliers, then select again: the subset's model is only a guess.
+    plane = fit_plane(points, inliers);
+    inliers = within_distance(points, pool, plane, params.distance_threshold, params.threshold_range);
+    if (inliers.size() < static_cast<std::size_t>(params.min_inliers)) break;
+
+    pool = without(pool, inliers);
+    result.planes.push_back({plane, std::move(inliers)});
+  }
+  return result;
+}
+
+PlaneRemovalResult remove_planes_organized(const PointsView& points,
+                                           const OrganizedPlaneParams& params) {
+  require(points.organized(), "the organized path needs an organized (H, W, 3) cloud");
+  require(params.max_planes >= 0, "max_planes must be >= 0");
+  require(params.distance_threshold > 0, "distance_threshold must be positive");
+  require(params.angular_threshold > 0, "angular_threshold must be positive");
+  require(params.min_inliers >= 3, "min_inliers must be >= 3");
+
+  auto cloud = to_pcl_xyz(points);
+  auto normals = pcl::make_shared<pcl::PointCloud<pcl::Normal>>();
+  pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
+  estimator.setNormalEstimationMethod(estimator.COVARIANCE_MATRIX);
+  estimator.setMaxDepthChangeFactor(params.max_depth_change_factor);
+  estimator.setNormalSmoothingSize(params.normal_smoothing_size);
+  estimator.setInputCloud(cloud);
+  estimator.compute(*normals);
+
+  pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> segmenter;
+  segmenter.setMinInliers(static_cast<unsigned>(params.min_inliers));
+  segmenter.setAngularThreshold(params.angular_threshold);
+  segmenter.setDistanceThreshold(params.distance_threshold);
+  segmenter.setMaximumCurvature(params.max_curvature);
+  segmenter.setInputNormals(normals);
+  segmenter.setInputCloud(cloud);
+
+  // Fresh output containers on every call: reusing the label cloud segfaults in 1.13.
+  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
+              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>> regions;
+  std::vector<pcl::ModelCoefficients> coefficients;
+  std::vector<pcl::PointIndices> inliers, label_indices, boundary_indices;
+  auto labels = pcl::make_shared<pcl::PointCloud<pcl::Label>>();
+  segmenter.segmentAndRefine(regions, coefficients, inliers, labels, label_indices,
+                             boundary_indices);
+
+  std::vector<std::size_t> order(inliers.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return inliers[a].indices.size() > inliers[b].indices.size();
+  });
+
+  PlaneRemovalResult result;
+  Indices removed;
+  for (std::size_t r : order) {
+    if (result.planes.size() >= static_cast<std::size_t>(params.max_planes)) break;
+    if (inliers[r].indices.size() < static_cast<std::size_t>(params.min_inliers)) break;
+    Plane plane;
+    plane.inliers = inliers[r].indices;
+    std::sort(plane.inliers.begin(), plane.inliers.end());
+    plane.coefficients = fit_plane(points, plane.inliers);
+    removed.insert(removed.end(), plane.inliers.begin(), plane.inliers.end());
+    result.planes.push_back(std::move(plane));
+  }
+  std::sort(removed.begin(), removed.end());
+  removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
+  result.remaining = without(finite_indices(points), removed);
+  return result;
+}
+
+}  // namespace affordpcl

@@ -1,0 +1,136 @@
+#include "affordpcl/segmentation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+#include "affordpcl/filters.h"
+#include "affordpcl/relations.h"
+
+namespace affordpcl {
+namespace {
+
+class StageTimer {
+ public:
+  explicit StageTimer(std::vector<std::pair<std::string, double>>& sink) : sink_(sink) {}
+  void lap(const std::string& stage) {
+    const auto now = std::chrono::steady_clock::now();
+    sink_.emplace_back(stage, std::chrono::duration<double, std::milli>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  std::vector<std::pair<std::string, double>>& sink_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+/// Maps index sets over voxel centroids back to the input points they hold.
+class VoxelMapping {
+ public:
+  VoxelMapping(const VoxelGrid& grid, const Indices& points) : members_(grid.voxels()) {
+    for (std::size_t k = 0; k < points.size(); ++k) members_[grid.voxel_of[k]].push_back(points[k]);
+  }
+  Indices expand(const Indices& voxels) const {
+    Indices out;
+    for (int v : voxels) out.insert(out.end(), members_[v].begin(), members_[v].end());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  std::vector<Indices> members_;
+};
+
+std::vector<Indices> cluster(const PointsView& points, const ColorsView& colors,
+                             const Indices& remaining, const SceneParams& params) {
+  switch (params.cluster_method) {
+    case ClusterMethod::Euclidean:
+      return euclidean_clusters(points, remaining, params.euclidean);
+    case ClusterMethod::Organized:
+      return organized_clusters(points, remaining, params.euclidean);
+    case ClusterMethod::Supervoxel:
+      return supervoxel_clusters(points, colors, remaining, params.supervoxel);
+  }
+  return {};
+}
+
+PlaneRemovalResult planes(const PointsView& points, const Indices& finite,
+                          const SceneParams& params) {
+  switch (params.plane_method) {
+    case PlaneMethod::Ransac:
+      return remove_planes_ransac(points, finite, params.ransac);
+    case PlaneMethod::Organized:
+      return remove_planes_organized(points, params.organized);
+    case PlaneMethod::None:
+      break;
+  }
+  return {{}, finite};
+}
+
+}  // namespace
+
+SceneSegmentation segment_objects(const PointsView& points, const ColorsView& colors,
+                                  const SceneParams& params) {
+  require(params.voxel_size >= 0, "voxel_size must be >= 0");
+  const bool organized_stage = params.plane_method == PlaneMethod::Organized ||
+                               params.cluster_method == ClusterMethod::Organized;
+  require(!organized_stage || points.organized(),
+          "organized planes or clusters need an organized (H, W, 3) cloud");
+  require(!(organized_stage && params.voxel_size > 0),
+          "a voxel grid discards the pixel layout: use voxel_size=0 with organized methods");
+
+  SceneSegmentation out;
+  StageTimer timer(out.timings_ms);
+  const Indices finite = finite_indices(points);
+  require(!finite.empty(), "the cloud has no finite points");
+  timer.lap("finite");
+
+  std::vector<Indices> clusters;
+  if (params.voxel_size > 0) {
+    const VoxelGrid grid = voxel_grid(points, colors, finite, params.voxel_size);
+    const PointsView centroids{grid.centroids.data(), grid.voxels(), grid.voxels(), 1};
+    const ColorsView voxel_colors{grid.colors.empty() ? nullptr : grid.colors.data(), grid.voxels()};
+    const VoxelMapping mapping(grid, finite);
+    timer.lap("voxel_grid");
+    Indices all_voxels(grid.voxels());
+    for (std::size_t v = 0; v < all_voxels.size(); ++v) all_voxels[v] = static_cast<int>(v);
+    PlaneRemovalResult removal = planes(centroids, all_voxels, params);
+    for (Plane& plane : removal.planes) out.planes.push_back({plane.coefficients, mapping.expand(plane.inliers)});
+    timer.lap("planes");
+    for (const Indices& c : cluster(centroids, voxel_colors, removal.remaining, params))
+      clusters.push_back(mapping.expand(c));
+    timer.lap("clusters");
+  } else {
+    PlaneRemovalResult removal = planes(points, finite, params);
+    out.planes = std::move(removal.planes);
+    timer.lap("planes");
+    clusters = cluster(points, colors, removal.remaining, params);
+    timer.lap("clusters");
+  }
+
+  for (Indices& members : clusters) {
+    if (members.size() < 3) continue;
+    SceneObject object;
+    object.properties = object_properties(points, colors, members, params.properties);
+    object.indices = std::move(members);
+    out.objects.push_back(std::move(object));
+  }
+  timer.lap("properties");
+
+  if (params.describe) {
+    const std::size_t bins = static_cast<std::size_t>(params.angle_bins) * params.distance_bins;
+    for (SceneObject& object : out.objects) {
+      const Texlets texlets = extract_texlets(points, colors, object.indices, params.texlets);
+      object.n_texlets = texlets.size();
+      object.descriptor = texlets.size() >= 2
+                              ? relation_histogram(texlets.positions.data(), texlets.normals.data(),
+                                                   texlets.size(), params.angle_bins,
+                                                   params.distance_bins)
+                              : std::vector<float>(bins, std::numeric_limits<float>::quiet_NaN());
+    }
+    timer.lap("descriptors");
+  }
+  return out;
+}
+
+}  // namespace affordpcl

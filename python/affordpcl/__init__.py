@@ -1,0 +1,9 @@
+"""affordpcl: what is an unknown object for? Affordances from RGB-D point clouds.
+
+The perception core is C++ on PCL (`affordpcl._core`), reached through
+`affordpcl.perception`; `affordpcl.sim` renders tabletop scenes in pybullet.
+"""
+from .cloud import Cloud, load_cloud, save_cloud
+
+__version__ = "0.1.0"
+__all__ = ["Cloud", "load_cloud", "save_cloud", "__version__"]

@@ -1,0 +1,61 @@
+"""PNG figures of what the pipeline saw: the camera image, the segments, the truth."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _figure_backend():
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only: no display needed (CI, robots, ssh)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def segment_colors(labels: np.ndarray, seed: int = 0) -> np.ndarray:
+    """RGB in [0, 1] per label: distinct colours for labels >= 0, grey for planes (-2), black else."""
+    labels = np.asarray(labels)
+    out = np.zeros(labels.shape + (3,))
+    out[labels == -2] = 0.55
+    ids = np.unique(labels[labels >= 0])
+    palette = np.random.default_rng(seed).uniform(0.25, 1.0, size=(max(len(ids), 1), 3))
+    for k, label in enumerate(ids):
+        out[labels == label] = palette[k]
+    return out
+
+
+def plot_segmentation(path, labels, *, shape=None, points=None, rgb=None, truth=None,
+                      titles=None) -> None:
+    """Write a PNG of the segment labels, with the camera image and the truth beside them.
+
+    labels : per-point labels as `Segmentation.labels` gives them (flat).
+    shape : (H, W) of an organized cloud: panels are drawn as images. Otherwise
+        `points` (N, 3) are drawn as a top-down scatter (x right, y down).
+    rgb : optional (H, W, 3) uint8 camera image; truth : optional flat labels.
+    """
+    plt = _figure_backend()
+    panels = [("camera image", rgb)] if rgb is not None else []
+    panels.append(("segments (grey: planes)", np.asarray(labels)))
+    if truth is not None:
+        panels.append(("ground truth", np.asarray(truth)))
+    if titles:
+        panels = [(t, p) for t, (_, p) in zip(titles, panels)]
+    figure, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.5), squeeze=False)
+    for axis, (title, data) in zip(axes[0], panels):
+        if data is rgb:
+            axis.imshow(rgb)
+        elif shape is not None:
+            axis.imshow(segment_colors(data.reshape(shape)))
+        else:
+            finite = np.isfinite(points).all(axis=1)
+            axis.scatter(points[finite, 0], points[finite, 1], s=0.2,
+                         c=segment_colors(data[finite]))
+            axis.invert_yaxis()
+            axis.set_aspect("equal")
+        axis.set_title(title)
+        axis.set_xticks([])
+        axis.set_yticks([])
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)

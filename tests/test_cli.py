@@ -1,0 +1,80 @@
+"""The `affordpcl` command: verbs, JSON output, exit codes on bad input."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from affordpcl import Cloud, save_cloud
+from affordpcl.cli import main
+from affordpcl.sim import synthetic_scene
+
+
+def _run(*args):
+    return subprocess.run([sys.executable, "-m", "affordpcl.cli", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_help_lists_the_verbs():
+    result = _run("--help")
+    assert result.returncode == 0
+    for verb in ("demo", "segment"):
+        assert verb in result.stdout
+
+
+@pytest.fixture(scope="module")
+def scene_file(tmp_path_factory):
+    scene = synthetic_scene("tabletop")
+    path = tmp_path_factory.mktemp("cli") / "scene.pcd"
+    save_cloud(path, Cloud(scene.points, scene.colors))
+    return path, scene
+
+
+def test_segment_writes_the_documented_json(scene_file, tmp_path, capsys):
+    path, scene = scene_file
+    out = tmp_path / "objects.json"
+    assert main(["segment", str(path), "--json", str(out)]) == 0
+    payload = json.loads(out.read_text())
+    assert set(payload) >= {"objects", "timings_ms"}
+    assert len(payload["objects"]) == len(scene.object_labels)
+    truth = scene.labels.reshape(-1)
+    for obj in payload["objects"]:
+        assert set(obj) >= {"indices", "centroid", "extent", "properties", "descriptor"}
+        assert len(obj["descriptor"]) == 144
+        # Each object's indices point into the input cloud at one ground-truth object.
+        labels, counts = np.unique(truth[obj["indices"]], return_counts=True)
+        assert labels[np.argmax(counts)] in scene.object_labels
+        assert counts.max() / counts.sum() > 0.95
+    assert "objects" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("content", [b"", b"garbage that is not a point cloud\n" * 4])
+def test_segment_rejects_bad_files_with_exit_code_2(tmp_path, content):
+    path = tmp_path / "bad.pcd"
+    path.write_bytes(content)
+    result = _run("segment", str(path))
+    assert result.returncode == 2
+    assert "bad.pcd" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_segment_missing_file(tmp_path):
+    result = _run("segment", str(tmp_path / "nope.pcd"))
+    assert result.returncode == 2
+    assert "no such cloud file" in result.stderr
+
+
+def test_segment_rejects_absurd_parameters(scene_file):
+    result = _run("segment", str(scene_file[0]), "--voxel-size", "-1")
+    assert result.returncode == 2
+    assert "voxel_size" in result.stderr
+
+
+def test_demo_runs_and_writes_the_figure(tmp_path):
+    png, js = tmp_path / "demo.png", tmp_path / "demo.json"
+    result = _run("demo", "--png", str(png), "--json", str(js))
+    assert result.returncode == 0, result.stderr
+    assert png.stat().st_size > 10_000
+    payload = json.loads(js.read_text())
+    assert all(m["iou"] >= 0.5 for m in payload["truth"]["matches"])
+    assert "7/7 objects found" in result.stdout
