@@ -25,6 +25,9 @@ target_include_directories(affordpcl_core SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(affordpcl_core PUBLIC ${PCL_DEFINITIONS})
 target_link_libraries(affordpcl_core PUBLIC ${PCL_LIBRARIES})
 target_compile_options(affordpcl_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# The relation-histogram pair loop vectorises only when sqrt needs no errno and
+# float selects may be if-converted; it uses neither errno nor FP traps.
+set_source_files_properties(cpp/src/relations.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 if(AFFORDPCL_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)

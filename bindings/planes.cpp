@@ -38,6 +38,7 @@ void bind_planes(py::module_& m) {
       .def_readwrite("max_planes", &OrganizedPlaneParams::max_planes)
       .def_readwrite("distance_threshold", &OrganizedPlaneParams::distance_threshold)
       .def_readwrite("angular_threshold", &OrganizedPlaneParams::angular_threshold)
+      .def_readwrite("threshold_range", &OrganizedPlaneParams::threshold_range)
       .def_readwrite("min_inliers", &OrganizedPlaneParams::min_inliers)
       .def_readwrite("max_curvature", &OrganizedPlaneParams::max_curvature)
       .def_readwrite("max_depth_change_factor", &OrganizedPlaneParams::max_depth_change_factor)

@@ -239,7 +239,9 @@ void save_ply(const std::string& path, const PointsView& points, const ColorsVie
               bool binary) {
   QuietPcl quiet;
   pcl::PLYWriter writer;
-  write_cloud([&](const auto& cloud) { return writer.write(path, cloud, binary, false); }, path,
+  // use_camera=true: PCL 1.13's ASCII writer keeps full float precision only on
+  // that path (without the camera element it formats vertices at 6 digits).
+  write_cloud([&](const auto& cloud) { return writer.write(path, cloud, binary, true); }, path,
               points, colors);
 }
 

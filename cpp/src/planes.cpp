@@ -1,6 +1,7 @@
 #include "affordpcl/planes.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 
@@ -74,17 +75,23 @@ PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices&
   std::sort(result.remaining.begin(), result.remaining.end());
   std::mt19937 rng(params.seed);
 
-  for (int p = 0; p < params.max_planes; ++p) {
+  for (int plane_count = 0; plane_count < params.max_planes; ++plane_count) {
     Indices& pool = result.remaining;
     if (pool.size() < static_cast<std::size_t>(params.min_inliers)) break;
 
     // Random subset of the pool, drawn with replacement (cheaper; duplicates do
-    // not bias the hypothesis scores).
-    // RANSAC sees only the subset, copied into a small PCL cloud of its own.
+    // not bias the hypothesis scores). RANSAC sees only the subset, copied into
+    // a small PCL cloud of its own.
+    const std::size_t k = std::min<std::size_t>(params.sample_size, pool.size());
+    std::vector<float> subset(3 * k);
     auto sample = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    sample->resize(std::min<std::size_t>(params.sample_size, pool.size()));
+    sample->resize(k);
     std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
-    for (auto& s : *sample) s.getVector3fMap() = points[pool[pick(rng)]];
+    for (std::size_t s = 0; s < k; ++s) {
+      const auto q = points[pool[pick(rng)]];
+      (*sample)[s].getVector3fMap() = q;
+      std::copy(q.data(), q.data() + 3, subset.begin() + 3 * s);
+    }
 
     auto model = pcl::make_shared<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(sample);
     pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.distance_threshold);
@@ -94,13 +101,15 @@ PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices&
     ransac.getModelCoefficients(coefficients);
     if (coefficients.size() != 4) break;
 
-    Eigen::Vector4f plane = oriented_toward_origin(coefficients.head<4>());
+    // Refit to the subset's inliers (thousands of points fix a plane to well
+    // under a millimetre), then select the inliers among all points once.
+    const Eigen::Vector4f guess = oriented_toward_origin(coefficients.head<4>());
+    Indices sample_inliers;
+    model->selectWithinDistance(guess, params.distance_threshold, sample_inliers);
+    if (sample_inliers.size() < 3) break;
+    const Eigen::Vector4f plane = fit_plane(PointsView{subset.data(), k, k, 1}, sample_inliers);
     Indices inliers =
         within_distance(points, pool, plane, params.distance_threshold, params.threshold_range);
-    if (inliers.size() < static_cast<std::size_t>(params.min_inliers)) break;
-    // Refit to all inliers, then select again: the subset's model is only a guess.
-    plane = fit_plane(points, inliers);
-    inliers = within_distance(points, pool, plane, params.distance_threshold, params.threshold_range);
     if (inliers.size() < static_cast<std::size_t>(params.min_inliers)) break;
 
     pool = without(pool, inliers);
@@ -115,55 +124,83 @@ PlaneRemovalResult remove_planes_organized(const PointsView& points,
   require(params.max_planes >= 0, "max_planes must be >= 0");
   require(params.distance_threshold > 0, "distance_threshold must be positive");
   require(params.angular_threshold > 0, "angular_threshold must be positive");
+  require(params.threshold_range >= 0, "threshold_range must be >= 0");
   require(params.min_inliers >= 3, "min_inliers must be >= 3");
 
   auto cloud = to_pcl_xyz(points);
   auto normals = pcl::make_shared<pcl::PointCloud<pcl::Normal>>();
   pcl::IntegralImageNormalEstimation<pcl::PointXYZ, pcl::Normal> estimator;
-  estimator.setNormalEstimationMethod(estimator.COVARIANCE_MATRIX);
+  // Average 3-D gradients: a fraction of the cost of per-pixel covariances, and
+  // planes are what it estimates well.
+  estimator.setNormalEstimationMethod(estimator.AVERAGE_3D_GRADIENT);
   estimator.setMaxDepthChangeFactor(params.max_depth_change_factor);
   estimator.setNormalSmoothingSize(params.normal_smoothing_size);
   estimator.setInputCloud(cloud);
   estimator.compute(*normals);
 
   pcl::OrganizedMultiPlaneSegmentation<pcl::PointXYZ, pcl::Normal, pcl::Label> segmenter;
-  segmenter.setMinInliers(static_cast<unsigned>(params.min_inliers));
+  // Noise breaks a plane into many regions: let small ones through and apply
+  // min_inliers to the merged plane.
+  segmenter.setMinInliers(static_cast<unsigned>(std::max(50, params.min_inliers / 50)));
   segmenter.setAngularThreshold(params.angular_threshold);
   segmenter.setDistanceThreshold(params.distance_threshold);
   segmenter.setMaximumCurvature(params.max_curvature);
   segmenter.setInputNormals(normals);
   segmenter.setInputCloud(cloud);
 
-  // Fresh output containers on every call: reusing the label cloud segfaults in 1.13.
-  std::vector<pcl::PlanarRegion<pcl::PointXYZ>,
-              Eigen::aligned_allocator<pcl::PlanarRegion<pcl::PointXYZ>>> regions;
+  // Fresh output containers on every call: reusing them segfaults in 1.13. No
+  // refinement pass: the least-squares refit below does that job for less.
   std::vector<pcl::ModelCoefficients> coefficients;
-  std::vector<pcl::PointIndices> inliers, label_indices, boundary_indices;
-  auto labels = pcl::make_shared<pcl::PointCloud<pcl::Label>>();
-  segmenter.segmentAndRefine(regions, coefficients, inliers, labels, label_indices,
-                             boundary_indices);
+  std::vector<pcl::PointIndices> inliers;
+  segmenter.segment(coefficients, inliers);
 
+  // With noise, one physical plane comes out as several regions. Regions that
+  // agree in normal and offset are one plane; its inliers are then selected by
+  // distance, as on the RANSAC path, so that holes left by noisy normals close.
+  struct Candidate {
+    Eigen::Vector4f coefficients;
+    Indices members;
+  };
+  std::vector<Candidate> candidates;
   std::vector<std::size_t> order(inliers.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return inliers[a].indices.size() > inliers[b].indices.size();
   });
+  const float cos_merge = std::cos(2 * params.angular_threshold);
+  for (std::size_t r : order) {
+    if (coefficients[r].values.size() != 4) continue;
+    const Eigen::Vector4f plane = oriented_toward_origin(Eigen::Vector4f(
+        coefficients[r].values[0], coefficients[r].values[1], coefficients[r].values[2],
+        coefficients[r].values[3]));
+    auto same = std::find_if(candidates.begin(), candidates.end(), [&](const Candidate& c) {
+      return c.coefficients.head<3>().dot(plane.head<3>()) > cos_merge &&
+             std::abs(c.coefficients[3] - plane[3]) < 2 * params.distance_threshold;
+    });
+    if (same == candidates.end()) {
+      candidates.push_back({plane, inliers[r].indices});
+    } else {
+      same->members.insert(same->members.end(), inliers[r].indices.begin(), inliers[r].indices.end());
+    }
+  }
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    return a.members.size() > b.members.size();
+  });
 
   PlaneRemovalResult result;
-  Indices removed;
-  for (std::size_t r : order) {
+  result.remaining = finite_indices(points);
+  for (const Candidate& candidate : candidates) {
     if (result.planes.size() >= static_cast<std::size_t>(params.max_planes)) break;
-    if (inliers[r].indices.size() < static_cast<std::size_t>(params.min_inliers)) break;
-    Plane plane;
-    plane.inliers = inliers[r].indices;
-    std::sort(plane.inliers.begin(), plane.inliers.end());
-    plane.coefficients = fit_plane(points, plane.inliers);
-    removed.insert(removed.end(), plane.inliers.begin(), plane.inliers.end());
-    result.planes.push_back(std::move(plane));
+    if (candidate.members.size() < static_cast<std::size_t>(params.min_inliers)) break;
+    const Eigen::Vector4f plane = fit_plane(points, candidate.members);
+    Indices selected = within_distance(points, result.remaining, plane, params.distance_threshold,
+                                       params.threshold_range);
+    result.remaining = without(result.remaining, selected);
+    result.planes.push_back({plane, std::move(selected)});
   }
-  std::sort(removed.begin(), removed.end());
-  removed.erase(std::unique(removed.begin(), removed.end()), removed.end());
-  result.remaining = without(finite_indices(points), removed);
+  std::stable_sort(result.planes.begin(), result.planes.end(), [](const Plane& a, const Plane& b) {
+    return a.inliers.size() > b.inliers.size();
+  });
   return result;
 }
 

@@ -4,63 +4,117 @@
 #include <cmath>
 
 namespace affordpcl {
+namespace {
 
-// Both relations are binned without acos or sqrt: an angle bin is the number of
-// bin edges cos(e) the cosine falls below, a distance bin the number of squared
-// edges the squared distance reaches. The inner loops are then comparisons only,
-// which the compiler vectorises with plain SSE2.
+// acos on [-1, 1] without branches, so that the pair loop vectorises:
+// Abramowitz & Stegun 4.4.46, |error| <= 2e-8 rad on [0, 1] (float rounding
+// dominates), mirrored for negative arguments.
+inline float fast_acos(float x) {
+  const float a = std::abs(x);
+  float p = -0.0012624911f;
+  p = p * a + 0.0066700901f;
+  p = p * a - 0.0170881256f;
+  p = p * a + 0.0308918810f;
+  p = p * a - 0.0501743046f;
+  p = p * a + 0.0889789874f;
+  p = p * a - 0.2145988016f;
+  p = p * a + static_cast<float>(M_PI_2);  // A&S give pi/2 to 10 digits; exact keeps right angles in bin B/2
+  const float r = std::sqrt(1.0f - a) * p;
+  const float negative = x < 0 ? 1.0f : 0.0f;
+  return r + negative * (static_cast<float>(M_PI) - 2.0f * r);
+}
+
+/// Texlets as structure-of-arrays, the layout the pair loop streams through.
+struct Columns {
+  std::vector<float> x, y, z, nx, ny, nz;
+  Columns(const float* positions, const float* normals, std::size_t k)
+      : x(k), y(k), z(k), nx(k), ny(k), nz(k) {
+    for (std::size_t i = 0; i < k; ++i) {
+      x[i] = positions[3 * i];
+      y[i] = positions[3 * i + 1];
+      z[i] = positions[3 * i + 2];
+      nx[i] = normals[3 * i];
+      ny[i] = normals[3 * i + 1];
+      nz[i] = normals[3 * i + 2];
+    }
+  }
+};
+
+float largest_squared_distance(const Columns& t, std::size_t k) {
+  float best = 0.0f;
+  for (std::size_t i = 0; i < k; ++i) {
+    const float xi = t.x[i], yi = t.y[i], zi = t.z[i];
+    for (std::size_t j = i + 1; j < k; ++j) {
+      const float dx = xi - t.x[j], dy = yi - t.y[j], dz = zi - t.z[j];
+      best = std::max(best, dx * dx + dy * dy + dz * dz);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+// For each texlet i the relations to all j > i are computed into a bin-index
+// row in one branch-free (vectorised) loop, then counted in a scalar loop into
+// four interleaved histograms, so that repeated bins do not serialise.
 std::vector<float> relation_histogram(const float* positions, const float* normals, std::size_t k,
                                       int angle_bins, int distance_bins) {
   require(k >= 2, "a relation histogram needs at least 2 texlets");
   require(angle_bins >= 1 && distance_bins >= 1, "bin counts must be >= 1");
   require(angle_bins <= 1024 && distance_bins <= 1024, "bin counts must be <= 1024");
 
-  float max_squared = 0.0f;
-  for (std::size_t i = 0; i < k; ++i) {
-    const float* p = positions + 3 * i;
-    for (std::size_t j = i + 1; j < k; ++j) {
-      const float* q = positions + 3 * j;
-      const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-      max_squared = std::max(max_squared, dx * dx + dy * dy + dz * dz);
-    }
-  }
+  const Columns t(positions, normals, k);
+  const float max_squared = largest_squared_distance(t, k);
+  const float angle_scale = static_cast<float>(angle_bins / M_PI);
+  const int last_angle = angle_bins - 1, last_distance = distance_bins - 1;
+  // All texlets at one point: every distance is 0 of 0 and lands in the last bin.
+  const bool degenerate = !(max_squared > 0);
+  const float distance_scale = degenerate ? 0.0f : distance_bins / std::sqrt(max_squared);
+  const int distance_offset = degenerate ? last_distance : 0;
 
-  // Interior edges only: values below the first edge land in bin 0, values at or
-  // beyond the last edge in the last bin.
-  std::vector<float> cos_edges(angle_bins - 1), squared_edges(distance_bins - 1);
-  for (int e = 1; e < angle_bins; ++e)
-    cos_edges[e - 1] = static_cast<float>(std::cos(M_PI * e / angle_bins));
-  for (int e = 1; e < distance_bins; ++e) {
-    const double edge = static_cast<double>(e) / distance_bins;
-    squared_edges[e - 1] = static_cast<float>(edge * edge * max_squared);
-  }
-
-  std::vector<double> counts(static_cast<std::size_t>(angle_bins) * distance_bins, 0.0);
-  std::vector<int> angle_bin(k), distance_bin(k);
+  const std::size_t bins = static_cast<std::size_t>(angle_bins) * distance_bins;
+  std::vector<std::uint32_t> counts(4 * bins, 0);
+  std::vector<int> row(k);
   for (std::size_t i = 0; i + 1 < k; ++i) {
-    const float* p = positions + 3 * i;
-    const float* n = normals + 3 * i;
+    const float xi = t.x[i], yi = t.y[i], zi = t.z[i];
+    const float nxi = t.nx[i], nyi = t.ny[i], nzi = t.nz[i];
     const std::size_t m = k - i - 1;
-    for (std::size_t t = 0; t < m; ++t) {
-      const std::size_t j = i + 1 + t;
-      const float* q = positions + 3 * j;
-      const float* o = normals + 3 * j;
-      const float c = n[0] * o[0] + n[1] * o[1] + n[2] * o[2];
-      const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-      const float d2 = dx * dx + dy * dy + dz * dz;
-      int a = 0, d = 0;
-      for (float edge : cos_edges) a += (c < edge);
-      for (float edge : squared_edges) d += (d2 >= edge);
-      angle_bin[t] = a;
-      distance_bin[t] = d;
+    const float* xj = t.x.data() + i + 1;
+    const float* yj = t.y.data() + i + 1;
+    const float* zj = t.z.data() + i + 1;
+    const float* nxj = t.nx.data() + i + 1;
+    const float* nyj = t.ny.data() + i + 1;
+    const float* nzj = t.nz.data() + i + 1;
+    int* out = row.data();
+    // Plain ternaries, not std::min/max: GCC turns them into vector selects.
+    for (std::size_t s = 0; s < m; ++s) {
+      float c = nxi * nxj[s] + nyi * nyj[s] + nzi * nzj[s];
+      c = c > 1.0f ? 1.0f : c;
+      c = c < -1.0f ? -1.0f : c;
+      const float dx = xi - xj[s], dy = yi - yj[s], dz = zi - zj[s];
+      const float d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      int a = static_cast<int>(fast_acos(c) * angle_scale);
+      int b = static_cast<int>(d * distance_scale) + distance_offset;
+      a = a < last_angle ? a : last_angle;
+      b = b < last_distance ? b : last_distance;
+      out[s] = a * distance_bins + b;
     }
-    for (std::size_t t = 0; t < m; ++t) counts[angle_bin[t] * distance_bins + distance_bin[t]] += 1.0;
+    std::size_t s = 0;
+    for (; s + 4 <= m; s += 4) {
+      ++counts[row[s]];
+      ++counts[bins + row[s + 1]];
+      ++counts[2 * bins + row[s + 2]];
+      ++counts[3 * bins + row[s + 3]];
+    }
+    for (; s < m; ++s) ++counts[row[s]];
   }
 
   const double pairs = 0.5 * static_cast<double>(k) * static_cast<double>(k - 1);
-  std::vector<float> histogram(counts.size());
-  for (std::size_t b = 0; b < counts.size(); ++b)
-    histogram[b] = static_cast<float>(counts[b] / pairs);
+  std::vector<float> histogram(bins);
+  for (std::size_t b = 0; b < bins; ++b)
+    histogram[b] = static_cast<float>(
+        (static_cast<double>(counts[b]) + counts[bins + b] + counts[2 * bins + b] + counts[3 * bins + b]) /
+        pairs);
   return histogram;
 }
 

@@ -99,6 +99,9 @@ SceneSegmentation segment_objects(const PointsView& points, const ColorsView& co
     timer.lap("planes");
     for (const Indices& c : cluster(centroids, voxel_colors, removal.remaining, params))
       clusters.push_back(mapping.expand(c));
+    // Clusters came sorted by voxel count; objects are ordered by point count.
+    std::stable_sort(clusters.begin(), clusters.end(),
+                     [](const Indices& a, const Indices& b) { return a.size() > b.size(); });
     timer.lap("clusters");
   } else {
     PlaneRemovalResult removal = planes(points, finite, params);

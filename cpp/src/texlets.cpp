@@ -17,6 +17,11 @@ struct CellSums {
   int count = 0;
 };
 
+// Second over first principal variance below which a cell holds a line, not a
+// patch (an aspect ratio of 10:1); a plane cut by a cell in a thin sliver is
+// still far above it.
+constexpr double kMinSpread = 0.01;
+
 }  // namespace
 
 Texlets extract_texlets(const PointsView& points, const ColorsView& colors, const Indices& indices,
@@ -62,8 +67,9 @@ Texlets extract_texlets(const PointsView& points, const ColorsView& colors, cons
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     solver.computeDirect(covariance);
     const Eigen::Vector3d l = solver.eigenvalues().cwiseMax(0.0);  // ascending
-    if (l[2] <= 0) continue;  // all points coincide
-    const double planarity = (l[1] - l[0]) / l[2];
+    // A line has no normal: the points must spread in two directions.
+    if (l[2] <= 0 || l[1] < kMinSpread * l[2]) continue;
+    const double planarity = (l[1] - l[0]) / l[1];
     if (planarity < params.min_planarity) continue;
 
     const Eigen::Vector3d position = s.anchor + mean;

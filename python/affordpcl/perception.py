@@ -64,7 +64,7 @@ def remove_planes(points, *, method: str = "ransac", max_planes: int = 2,
         clouds; PCL's organized multi-plane segmentation on integral-image normals).
     max_planes : int, default 2
     distance_threshold : float, default 0.006 m (organized: PCL's region distance threshold)
-    threshold_range : float, default 1.0 m (ransac only); depth noise grows with the
+    threshold_range : float, default 1.0 m; depth noise grows with the
         square of the range, so beyond this range from the sensor the inlier
         threshold grows as distance_threshold * (range / threshold_range)**2;
         0 keeps it constant
@@ -89,7 +89,6 @@ def remove_planes(points, *, method: str = "ransac", max_planes: int = 2,
         raw_fn = lambda: _core.remove_planes_organized(points, params)  # noqa: E731
     else:
         params = _core.RansacPlaneParams()
-        params.threshold_range = positive("threshold_range", threshold_range, allow_zero=True)
         params.max_iterations = count("max_iterations", max_iterations)
         params.sample_size = count("sample_size", sample_size, minimum=3)
         params.seed = count("seed", seed, minimum=0, maximum=2**32 - 1)
@@ -99,6 +98,7 @@ def remove_planes(points, *, method: str = "ransac", max_planes: int = 2,
         raw_fn = lambda: _core.remove_planes_ransac(points, subset, params)  # noqa: E731
     params.max_planes = count("max_planes", max_planes, minimum=0)
     params.distance_threshold = positive("distance_threshold", distance_threshold)
+    params.threshold_range = positive("threshold_range", threshold_range, allow_zero=True)
     params.min_inliers = count("min_inliers", min_inliers, minimum=3)
     raw = raw_fn()
     return PlaneRemoval(_planes(raw["planes"]), raw["remaining"])
@@ -192,7 +192,7 @@ def supervoxel_clusters(points, colors=None, indices=None, *,
     color_importance, spatial_importance, normal_importance : VCCS weights
         (defaults 1.0, 0.4, 1.0; a high colour weight keeps supervoxels from
         straddling two touching objects of different colour)
-    concavity_tolerance : float, default 0.6 rad (34 degrees); concave joints
+    concavity_tolerance : float, default 0.35 rad (20 degrees); concave joints
         flatter than this still merge, so curved objects (bowls) stay whole
     smoothness_threshold : float, default 0.1 (LCCP smoothness check)
     color_merge_distance : float, default 20 (CIELAB units); LCCP also cuts single
@@ -257,7 +257,8 @@ def texlets(points, colors=None, indices=None, *, cell_size: float = 0.01, min_p
         non-finite points are ignored
     cell_size : float, default 0.01 m
     min_points : int, default 5 points per cell
-    min_planarity : float, default 0.2; planarity (l1 - l0) / l2 of the PCA eigenvalues
+    min_planarity : float, default 0.2; planarity (l1 - l0) / l1 of the sorted PCA
+        eigenvalues l0 <= l1 <= l2 (cells whose points lie along a line are dropped too)
     viewpoint : sensor position in the cloud's frame, default the origin; normals face it
     """
     points = as_points(points)
@@ -461,8 +462,9 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
         plane_params.max_planes = count("max_planes", max_planes, minimum=0)
         plane_params.distance_threshold = positive("plane_distance", plane_distance)
         plane_params.min_inliers = count("min_plane_inliers", min_plane_inliers, minimum=3)
+        plane_params.threshold_range = positive("plane_threshold_range", plane_threshold_range,
+                                                allow_zero=True)
     ransac.seed = count("seed", seed, minimum=0, maximum=2**32 - 1)
-    ransac.threshold_range = positive("plane_threshold_range", plane_threshold_range, allow_zero=True)
     params.ransac, params.organized = ransac, organized
     params.euclidean = _cluster_params(cluster_tolerance, min_cluster_size, max_cluster_size)
     overrides = dict(supervoxel or {})

@@ -37,7 +37,7 @@ struct SupervoxelParams {
   float spatial_importance = 0.4f;
   float normal_importance = 1.0f;
   // LCCP merging:
-  float concavity_tolerance = 0.6f;   ///< radians; flatter concave joints still merge
+  float concavity_tolerance = 0.35f;  ///< radians; flatter concave joints still merge
   float smoothness_threshold = 0.1f;
   bool sanity_check = true;
   bool extended_convexity = false;    ///< LCCP's k factor 1 instead of 0

@@ -43,9 +43,13 @@ struct RansacPlaneParams {
 PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices& candidates,
                                         const RansacPlaneParams& params);
 
+/// PCL's organized multi-plane segmentation proposes planar regions; regions
+/// that agree are merged into one plane, refitted, and its inliers selected by
+/// distance as on the RANSAC path.
 struct OrganizedPlaneParams {
   int max_planes = 2;
-  float distance_threshold = 0.02f;   ///< metres (PCL's setDistanceThreshold)
+  float distance_threshold = 0.006f;  ///< metres (PCL's setDistanceThreshold and inlier selection)
+  float threshold_range = 1.0f;       ///< as RansacPlaneParams::threshold_range
   float angular_threshold = 0.0524f;  ///< radians between normals of a region (3 degrees)
   int min_inliers = 5000;
   float max_curvature = 0.01f;  ///< points with higher surface curvature start no plane

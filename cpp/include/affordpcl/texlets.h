@@ -6,9 +6,11 @@
 // object's own bounding-box corner (so the partition moves with the object);
 // each cell with enough points becomes one texlet whose position is the cell's
 // centroid, whose normal is the PCA normal turned toward the sensor, whose colour
-// is the mean colour, and whose planarity (l1 - l0) / l2 is read from the sorted
-// PCA eigenvalues l0 <= l1 <= l2 (1 for a flat disc, 0 for a line or a blob).
-// Cells below the planarity threshold are not surfaces and are dropped.
+// is the mean colour, and whose planarity (l1 - l0) / l1 is read from the sorted
+// PCA eigenvalues l0 <= l1 <= l2: 1 when the points lie in a plane, however the
+// plane cuts the cell, and 0 for a blob. Cells below the planarity threshold
+// are not surfaces and are dropped, and so are cells whose points lie along a
+// line (l1 < 0.01 l2), which has no normal.
 #pragma once
 
 #include <vector>
