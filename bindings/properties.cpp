@@ -10,9 +10,8 @@ py::dict properties_to_python(const ObjectProperties& p) {
   out["n_points"] = p.n_points;
   out["centroid"] = vec(p.centroid);
   out["extent"] = vec(p.extent);
-  // Eigen is column-major: transpose so that row r of the numpy array is axis r.
-  const Eigen::Matrix3f rows = p.axes.transpose();
-  out["axes"] = to_array(std::vector<float>(rows.data(), rows.data() + 9), {3, 3});
+  // Eigen stores columns contiguously, so column r (axis r) becomes numpy row r.
+  out["axes"] = to_array(std::vector<float>(p.axes.data(), p.axes.data() + 9), {3, 3});
   out["area"] = p.area;
   out["eccentricity"] = p.eccentricity;
   out["hue"] = p.hue;

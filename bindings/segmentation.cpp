@@ -25,6 +25,7 @@ void bind_segmentation(py::module_& m) {
       .def_readwrite("cluster_method", &SceneParams::cluster_method)
       .def_readwrite("euclidean", &SceneParams::euclidean)
       .def_readwrite("supervoxel", &SceneParams::supervoxel)
+      .def_readwrite("bottom_cell_size", &SceneParams::bottom_cell_size)
       .def_readwrite("describe", &SceneParams::describe)
       .def_readwrite("texlets", &SceneParams::texlets)
       .def_readwrite("angle_bins", &SceneParams::angle_bins)

@@ -66,6 +66,59 @@ void merge_similar_colours(const pcl::PointCloud<pcl::PointXYZRGBA>& cloud,
   segments.swap(merged);
 }
 
+/// Supervoxels that straddle two touching objects put a sliver of one object
+/// into the other's segment. Every point of a supervoxel on a segment boundary
+/// goes to whichever of the adjoining segments is closest to it in colour.
+void refine_boundaries(const pcl::PointCloud<pcl::PointXYZRGBA>& cloud,
+                       const std::vector<std::uint32_t>& supervoxel_of,
+                       const std::multimap<std::uint32_t, std::uint32_t>& adjacency,
+                       std::map<std::uint32_t, Indices>& segments) {
+  auto lab_of = [&](int k) {
+    return to_lab(Eigen::Vector3f(cloud[k].r, cloud[k].g, cloud[k].b));
+  };
+  std::map<std::uint32_t, std::uint32_t> segment_of_supervoxel;
+  std::map<std::uint32_t, Eigen::Vector3f> mean_lab;
+  for (const auto& [label, members] : segments) {
+    Eigen::Vector3f rgb = Eigen::Vector3f::Zero();
+    for (int k : members) {
+      segment_of_supervoxel[supervoxel_of[k]] = label;
+      rgb += Eigen::Vector3f(cloud[k].r, cloud[k].g, cloud[k].b);
+    }
+    mean_lab[label] = to_lab(rgb / static_cast<float>(members.size()));
+  }
+  std::map<std::uint32_t, std::set<std::uint32_t>> neighbours;  // boundary supervoxel -> segments
+  for (const auto& [a, b] : adjacency) {
+    const auto sa = segment_of_supervoxel.find(a), sb = segment_of_supervoxel.find(b);
+    if (sa == segment_of_supervoxel.end() || sb == segment_of_supervoxel.end() ||
+        sa->second == sb->second)
+      continue;
+    neighbours[a].insert(sb->second);
+    neighbours[b].insert(sa->second);
+  }
+  if (neighbours.empty()) return;
+
+  std::map<std::uint32_t, Indices> refined;
+  for (const auto& [label, members] : segments) {
+    for (int k : members) {
+      std::uint32_t best = label;
+      const auto boundary = neighbours.find(supervoxel_of[k]);
+      if (boundary != neighbours.end()) {
+        const Eigen::Vector3f lab = lab_of(k);
+        float best_distance = (lab - mean_lab[label]).norm();
+        for (std::uint32_t other : boundary->second) {
+          const float distance = (lab - mean_lab[other]).norm();
+          if (distance < best_distance) {
+            best = other;
+            best_distance = distance;
+          }
+        }
+      }
+      refined[best].push_back(k);
+    }
+  }
+  segments.swap(refined);
+}
+
 }  // namespace
 
 std::vector<Indices> euclidean_clusters(const PointsView& points, const Indices& indices,
@@ -167,6 +220,18 @@ std::vector<Indices> supervoxel_clusters(const PointsView& points, const ColorsV
   require_sizes(params.min_size, params.max_size);
   if (indices.empty()) return {};
 
+  // PCL's octree asserts (aborting the process) when its keys overflow.
+  Eigen::Vector3f lower = points[indices.front()], upper = lower;
+  for (int i : indices) {
+    lower = lower.cwiseMin(points[i]);
+    upper = upper.cwiseMax(points[i]);
+  }
+  require(((upper - lower) / params.seed_resolution).maxCoeff() < float(1 << 20) &&
+              ((upper - lower) / params.voxel_resolution).maxCoeff() < float(1 << 20) &&
+              lower.cwiseAbs().maxCoeff() < 1e6f && upper.cwiseAbs().maxCoeff() < 1e6f,
+          "the points span too many voxels for supervoxel clustering (more than 2^20 per axis, "
+          "or beyond 1e6 m): raise voxel_resolution or crop the cloud");
+
   // VCCS works on an unorganized copy of the candidate points only, so that the
   // planes cannot connect objects.
   using PointT = pcl::PointXYZRGBA;
@@ -210,6 +275,8 @@ std::vector<Indices> supervoxel_clusters(const PointsView& points, const ColorsV
 
   // getLabeledCloud labels the input points in input order (0 = in no supervoxel).
   auto labeled = vccs.getLabeledCloud();
+  std::vector<std::uint32_t> supervoxel_of(labeled->size());
+  for (std::size_t k = 0; k < labeled->size(); ++k) supervoxel_of[k] = (*labeled)[k].label;
   lccp.relabelCloud(*labeled);
   std::map<std::uint32_t, Indices> by_label;
   for (std::size_t k = 0; k < labeled->size(); ++k) {
@@ -220,6 +287,7 @@ std::vector<Indices> supervoxel_clusters(const PointsView& points, const ColorsV
     std::map<std::uint32_t, std::set<std::uint32_t>> adjacent_segments;
     lccp.getSegmentAdjacencyMap(adjacent_segments);
     merge_similar_colours(*cloud, adjacent_segments, params.color_merge_distance, by_label);
+    refine_boundaries(*cloud, supervoxel_of, adjacency, by_label);
   }
   std::vector<Indices> clusters;
   for (auto& entry : by_label) {

@@ -69,6 +69,41 @@ struct QuietPcl {
 
 std::uint64_t file_size(const std::string& path) { return std::filesystem::file_size(path); }
 
+/// Text from a file, safe to put in a message: non-printable bytes become '?'.
+std::string printable(const std::string& text) {
+  std::string out = text.substr(0, 20);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
+  return out;
+}
+
+/// The next `rows` non-empty lines of an ASCII body must each hold numbers only
+/// (`columns` of them, unless columns is 0). PCL would read words as zeros and
+/// stop silently at the end of a truncated file.
+void check_ascii_body(std::istream& stream, std::uint64_t rows, std::uint64_t columns,
+                      const std::string& path) {
+  std::string line, token;
+  std::uint64_t seen = 0;
+  while (seen < rows && std::getline(stream, line)) {
+    std::istringstream words(line);
+    std::uint64_t count = 0;
+    while (words >> token) {
+      char* end = nullptr;
+      std::strtod(token.c_str(), &end);
+      require(end == token.c_str() + token.size(),
+              "'" + path + "' is corrupt: '" + printable(token) + "' in its data is no number");
+      ++count;
+    }
+    if (count == 0) continue;
+    require(columns == 0 || count == columns,
+            "'" + path + "' is corrupt: a data row has " + std::to_string(count) +
+                " values where the header declares " + std::to_string(columns));
+    ++seen;
+  }
+  require(seen == rows, "'" + path + "' is truncated: " + std::to_string(seen) + " of " +
+                            std::to_string(rows) + " data rows present");
+}
+
 void check_pcd_header(const std::string& path) {
   std::ifstream stream(path, std::ios::binary);
   std::map<std::string, std::vector<std::string>> header;
@@ -130,6 +165,12 @@ void check_pcd_header(const std::string& path) {
   if (data == "binary_compressed")
     require(file_size(path) >= header_bytes + 8,
             "'" + path + "' is truncated: no compressed data after the header");
+  if (data == "ascii") {
+    std::uint64_t columns = 0;
+    for (std::size_t f = 0; f < fields.size(); ++f)
+      columns += header["COUNT"].empty() ? 1 : number(header["COUNT"][f], "COUNT");
+    check_ascii_body(stream, width * height, columns, path);
+  }
 }
 
 void check_ply_header(const std::string& path) {
@@ -143,7 +184,8 @@ void check_ply_header(const std::string& path) {
       {"int32", 4}, {"uint32", 4}, {"float", 4},  {"float32", 4}, {"double", 8},
       {"float64", 8}};
   std::string format, element;
-  std::uint64_t header_bytes = line.size() + 1, vertices = 0, vertex_bytes = 0;
+  std::uint64_t header_bytes = line.size() + 1, vertices = 0, vertex_bytes = 0, vertex_columns = 0;
+  int elements = 0, vertex_position = -1;  // vertex_position: which element holds the vertices
   bool ended = false, fixed_vertices = true;
   while (std::getline(stream, line)) {
     header_bytes += line.size() + 1;
@@ -163,7 +205,11 @@ void check_ply_header(const std::string& path) {
       require(!count.empty() && count.find_first_not_of("0123456789") == std::string::npos &&
                   count.size() < 12,
               "'" + path + "' is not a valid PLY file: bad element count");
-      if (element == "vertex") vertices = std::stoull(count);
+      if (element == "vertex") {
+        vertices = std::stoull(count);
+        vertex_position = elements;
+      }
+      ++elements;
     } else if (key == "property" && element == "vertex") {
       std::string type;
       words >> type;
@@ -172,6 +218,7 @@ void check_ply_header(const std::string& path) {
       } else {
         require(sizes.count(type), "'" + path + "' is not a valid PLY file: unknown type " + type);
         vertex_bytes += sizes.at(type);
+        ++vertex_columns;
       }
     } else {
       require(key == "comment" || key == "obj_info" || key == "property" || key.empty(),
@@ -185,6 +232,9 @@ void check_ply_header(const std::string& path) {
   if (format != "ascii" && fixed_vertices)
     require(file_size(path) >= header_bytes + vertices * vertex_bytes,
             "'" + path + "' is truncated: fewer data bytes than its header declares");
+  // In ASCII the vertex rows come first when the vertex element is declared first.
+  if (format == "ascii" && vertex_position == 0)
+    check_ascii_body(stream, vertices, fixed_vertices ? vertex_columns : 0, path);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -101,16 +102,23 @@ PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices&
     ransac.getModelCoefficients(coefficients);
     if (coefficients.size() != 4) break;
 
-    // Refit to the subset's inliers (thousands of points fix a plane to well
-    // under a millimetre), then select the inliers among all points once.
-    const Eigen::Vector4f guess = oriented_toward_origin(coefficients.head<4>());
-    Indices sample_inliers;
-    model->selectWithinDistance(guess, params.distance_threshold, sample_inliers);
-    if (sample_inliers.size() < 3) break;
-    const Eigen::Vector4f plane = fit_plane(PointsView{subset.data(), k, k, 1}, sample_inliers);
+    // Refine on the subset: refit to the inliers of the range-scaled band and
+    // select again, twice (a band around a slightly wrong guess cuts the noise
+    // asymmetrically). Then select among all points once and refit to them.
+    const PointsView subset_view{subset.data(), k, k, 1};
+    Indices all_subset(k);
+    std::iota(all_subset.begin(), all_subset.end(), 0);
+    Eigen::Vector4f plane = oriented_toward_origin(coefficients.head<4>());
+    for (int refinement = 0; refinement < 2; ++refinement) {
+      const Indices near = within_distance(subset_view, all_subset, plane,
+                                           params.distance_threshold, params.threshold_range);
+      if (near.size() < 3) break;
+      plane = fit_plane(subset_view, near);
+    }
     Indices inliers =
         within_distance(points, pool, plane, params.distance_threshold, params.threshold_range);
     if (inliers.size() < static_cast<std::size_t>(params.min_inliers)) break;
+    plane = fit_plane(points, inliers);
 
     pool = without(pool, inliers);
     result.planes.push_back({plane, std::move(inliers)});
@@ -121,6 +129,12 @@ PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices&
 PlaneRemovalResult remove_planes_organized(const PointsView& points,
                                            const OrganizedPlaneParams& params) {
   require(points.organized(), "the organized path needs an organized (H, W, 3) cloud");
+  require(params.normal_smoothing_size >= 1, "normal_smoothing_size must be >= 1");
+  // Integral-image normals need their smoothing window inside the image.
+  const auto min_side = static_cast<std::size_t>(std::ceil(params.normal_smoothing_size)) + 1;
+  require(points.width >= min_side && points.height >= min_side,
+          "the organized path needs an image of at least " + std::to_string(min_side) + " x " +
+              std::to_string(min_side) + " pixels");
   require(params.max_planes >= 0, "max_planes must be >= 0");
   require(params.distance_threshold > 0, "distance_threshold must be positive");
   require(params.angular_threshold > 0, "angular_threshold must be positive");
@@ -195,6 +209,8 @@ PlaneRemovalResult remove_planes_organized(const PointsView& points,
     const Eigen::Vector4f plane = fit_plane(points, candidate.members);
     Indices selected = within_distance(points, result.remaining, plane, params.distance_threshold,
                                        params.threshold_range);
+    // A second candidate for a plane already removed finds nothing left.
+    if (selected.size() < static_cast<std::size_t>(params.min_inliers)) continue;
     result.remaining = without(result.remaining, selected);
     result.planes.push_back({plane, std::move(selected)});
   }

@@ -62,7 +62,7 @@ float visible_area(const PointsView& points, const Indices& members, float cell_
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
     int count = 0;
   };
-  VoxelHash hash(points[members.front()], cell_size, members.size() / 4);
+  VoxelHash hash(points[members.front()], cell_size, members.size() / 16);
   std::vector<Sums> cells;
   for (int i : members) {
     const int c = hash.cell_of(points[i]);
@@ -75,19 +75,17 @@ float visible_area(const PointsView& points, const Indices& members, float cell_
     cells[c].outer.noalias() += d * d.transpose();
     ++cells[c].count;
   }
-  // A cell too sparse for its own normal gets the mean crossing factor of a
-  // randomly oriented plane, E|nx| + |ny| + |nz| = 3/2.
   double area = 0.0;
-  const double cell_area = static_cast<double>(cell_size) * cell_size;
   for (const Sums& s : cells) {
-    double crossings = 1.5;
-    if (s.count >= 3) {
-      const Eigen::Vector3d mean = s.sum / s.count;
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-      solver.computeDirect(s.outer / s.count - mean * mean.transpose());
-      if (solver.eigenvalues()[2] > 0) crossings = solver.eigenvectors().col(0).cwiseAbs().sum();
-    }
-    area += cell_area / crossings;
+    if (s.count < 3) continue;  // too few points to span an area
+    const Eigen::Vector3d mean = s.sum / s.count;
+    // Unbiased covariance of the cell's points; its two in-surface variances
+    // give the area of the piece of surface they sample.
+    const Eigen::Matrix3d covariance = (s.outer - s.count * mean * mean.transpose()) / (s.count - 1);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
+    solver.computeDirect(covariance);
+    const Eigen::Vector3d l = solver.eigenvalues().cwiseMax(0.0);
+    area += 12.0 * std::sqrt(l[1] * l[2]);
   }
   return static_cast<float>(area);
 }

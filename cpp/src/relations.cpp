@@ -65,6 +65,7 @@ std::vector<float> relation_histogram(const float* positions, const float* norma
 
   const Columns t(positions, normals, k);
   const float max_squared = largest_squared_distance(t, k);
+  require(std::isfinite(max_squared), "texlet positions are too far apart (float overflow)");
   const float angle_scale = static_cast<float>(angle_bins / M_PI);
   const int last_angle = angle_bins - 1, last_distance = distance_bins - 1;
   // All texlets at one point: every distance is 0 of 0 and lands in the last bin.

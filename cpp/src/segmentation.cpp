@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "affordpcl/filters.h"
 #include "affordpcl/relations.h"
@@ -67,6 +69,59 @@ PlaneRemovalResult planes(const PointsView& points, const Indices& finite,
   return {{}, finite};
 }
 
+/// Objects standing on a plane lose their bottom to it: every point within the
+/// inlier band went to the plane. A band point above the plane that lies right
+/// under the lowest visible part of an object (its points less than
+/// kFootprintHeight above the plane, projected onto it in cells of `cell`
+/// metres) belongs to the object. Only the lowest part counts, because an
+/// oblique sensor sees the plane under an overhang (a ball, a duck's breast).
+constexpr float kFootprintHeight = 0.02f;  // metres above the plane
+
+void reclaim_object_bottoms(const PointsView& points, std::vector<Plane>& planes,
+                            std::vector<Indices>& clusters, float cell) {
+  for (Plane& plane : planes) {
+    const Eigen::Vector3f n = plane.coefficients.head<3>();
+    const Eigen::Vector3f e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    auto key = [&](const Eigen::Vector3f& p) {
+      const auto u = static_cast<std::int64_t>(std::floor(e1.dot(p) / cell));
+      const auto v = static_cast<std::int64_t>(std::floor(e2.dot(p) / cell));
+      return (u << 32) ^ (v & 0xffffffff);
+    };
+    std::unordered_map<std::int64_t, int> owner;  // footprint cell -> cluster (-1: several)
+    Eigen::Vector2f lower(INFINITY, INFINITY), upper(-INFINITY, -INFINITY);
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      for (int i : clusters[c]) {
+        const Eigen::Vector3f p = points[i];
+        if (n.dot(p) + plane.coefficients[3] > kFootprintHeight) continue;
+        const Eigen::Vector2f uv(e1.dot(p), e2.dot(p));
+        lower = lower.cwiseMin(uv);
+        upper = upper.cwiseMax(uv);
+        auto [it, inserted] = owner.emplace(key(p), static_cast<int>(c));
+        if (!inserted && it->second != static_cast<int>(c)) it->second = -1;
+      }
+    }
+    if (owner.empty()) continue;
+    Indices kept;
+    std::vector<Indices> gained(clusters.size());
+    for (int i : plane.inliers) {
+      const Eigen::Vector3f p = points[i];
+      const Eigen::Vector2f uv(e1.dot(p), e2.dot(p));
+      const bool near = (uv.array() >= lower.array()).all() && (uv.array() <= upper.array()).all();
+      const auto found = near && n.dot(p) + plane.coefficients[3] > 0 ? owner.find(key(p)) : owner.end();
+      if (found == owner.end() || found->second < 0)
+        kept.push_back(i);
+      else
+        gained[found->second].push_back(i);
+    }
+    plane.inliers.swap(kept);
+    for (std::size_t c = 0; c < clusters.size(); ++c) {
+      if (gained[c].empty()) continue;
+      clusters[c].insert(clusters[c].end(), gained[c].begin(), gained[c].end());
+      std::sort(clusters[c].begin(), clusters[c].end());
+    }
+  }
+}
+
 }  // namespace
 
 SceneSegmentation segment_objects(const PointsView& points, const ColorsView& colors,
@@ -99,9 +154,6 @@ SceneSegmentation segment_objects(const PointsView& points, const ColorsView& co
     timer.lap("planes");
     for (const Indices& c : cluster(centroids, voxel_colors, removal.remaining, params))
       clusters.push_back(mapping.expand(c));
-    // Clusters came sorted by voxel count; objects are ordered by point count.
-    std::stable_sort(clusters.begin(), clusters.end(),
-                     [](const Indices& a, const Indices& b) { return a.size() > b.size(); });
     timer.lap("clusters");
   } else {
     PlaneRemovalResult removal = planes(points, finite, params);
@@ -110,6 +162,14 @@ SceneSegmentation segment_objects(const PointsView& points, const ColorsView& co
     clusters = cluster(points, colors, removal.remaining, params);
     timer.lap("clusters");
   }
+
+  if (params.bottom_cell_size > 0) {
+    reclaim_object_bottoms(points, out.planes, clusters, params.bottom_cell_size);
+    timer.lap("bottoms");
+  }
+  // Voxel counts and reclaimed bottoms change sizes: order objects by points.
+  std::stable_sort(clusters.begin(), clusters.end(),
+                   [](const Indices& a, const Indices& b) { return a.size() > b.size(); });
 
   for (Indices& members : clusters) {
     if (members.size() < 3) continue;

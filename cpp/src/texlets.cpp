@@ -17,10 +17,12 @@ struct CellSums {
   int count = 0;
 };
 
-// Second over first principal variance below which a cell holds a line, not a
-// patch (an aspect ratio of 10:1); a plane cut by a cell in a thin sliver is
-// still far above it.
-constexpr double kMinSpread = 0.01;
+// Second over first principal variance below which a cell's points lie along a
+// line or a thin sliver (an aspect ratio above ~1.6:1): the normal of such a cell
+// is poorly determined, and dropping these cells separates shapes better
+// (measured in tests/test_descriptors.py: worst between/within ratio 2.4 at
+// 0.01, 3.1 at 0.4, and too few texlets on planes at 0.6).
+constexpr double kMinSpread = 0.4;
 
 }  // namespace
 
@@ -67,7 +69,7 @@ Texlets extract_texlets(const PointsView& points, const ColorsView& colors, cons
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
     solver.computeDirect(covariance);
     const Eigen::Vector3d l = solver.eigenvalues().cwiseMax(0.0);  // ascending
-    // A line has no normal: the points must spread in two directions.
+    // The points must spread in two directions to define a normal.
     if (l[2] <= 0 || l[1] < kMinSpread * l[2]) continue;
     const double planarity = (l[1] - l[0]) / l[1];
     if (planarity < params.min_planarity) continue;

@@ -10,6 +10,10 @@ import numbers
 
 import numpy as np
 
+# Beyond this distance (metres) float32 keeps less than a decimetre of precision:
+# no RGB-D cloud has such points, and the voxel grids would overflow.
+MAX_COORDINATE = 1e6
+
 
 def as_points(points, name: str = "points") -> np.ndarray:
     """(N, 3) or organized (H, W, 3) float32 C-contiguous points.
@@ -26,9 +30,14 @@ def as_points(points, name: str = "points") -> np.ndarray:
         raise ValueError(f"{name} must have shape (N, 3) or (H, W, 3), got {array.shape}")
     if array.size == 0:
         raise ValueError(f"{name} is empty")
-    array = np.ascontiguousarray(array, dtype=np.float32)
-    if np.isinf(array).any():
+    with np.errstate(invalid="ignore", over="ignore"):
+        array = np.ascontiguousarray(array, dtype=np.float32)
+        # fmax skips NaN (missing points) and keeps inf: one pass checks both.
+        largest = float(np.fmax.reduce(np.abs(array).reshape(-1), initial=0.0))
+    if np.isinf(largest):
         raise ValueError(f"{name} contain infinite values (use NaN for missing points)")
+    if largest > MAX_COORDINATE:
+        raise ValueError(f"{name} must lie within {MAX_COORDINATE:g} m of the origin (metres expected)")
     return array
 
 
@@ -77,6 +86,8 @@ def positive(name: str, value, *, allow_zero: bool = False) -> float:
     if value < 0 or (value == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be {bound}, got {value!r}")
+    if value > np.finfo(np.float32).max:
+        raise ValueError(f"{name} is too large for single precision, got {value!r}")
     return float(value)
 
 
@@ -99,10 +110,22 @@ def fraction(name: str, value) -> float:
 
 def vector3(name: str, value) -> np.ndarray:
     """Three finite coordinates."""
-    array = np.asarray(value, dtype=np.float64)
-    if array.shape != (3,) or not np.isfinite(array).all():
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.shape != (3,) or not np.isfinite(array).all():
         raise ValueError(f"{name} must be three finite numbers, got {value!r}")
     return array
+
+
+def check_grid(points: np.ndarray, cell: float, name: str) -> None:
+    """Raise unless the finite points span fewer than 2^20 cells of side `cell` per axis."""
+    flat = points.reshape(-1, 3)
+    finite = flat[np.isfinite(flat).all(axis=1)]
+    if finite.size and ((finite.max(axis=0) - finite.min(axis=0)) / cell).max() >= 2**20:
+        raise ValueError(f"{name}={cell:g} m is too small for a cloud this large "
+                         "(more than 2^20 cells per axis)")
 
 
 def choice(name: str, value, options) -> str:

@@ -56,6 +56,8 @@ def load_cloud(path: str | os.PathLike) -> Cloud:
     """Read a cloud from `.pcd`, `.ply`, `.npy` or `.npz`.
 
     `.npy` holds the points array; `.npz` holds `points` and optionally `colors`.
+    PCD and PLY files are organized when their height is above 1, so a cloud
+    saved with shape (1, W, 3) comes back as W unorganized points.
     Raises FileNotFoundError for a missing file, ValueError for an unknown
     extension or a corrupt, truncated or empty file.
     """
@@ -73,14 +75,17 @@ def load_cloud(path: str | os.PathLike) -> Cloud:
         points, colors = _load_numpy(path, suffix)
     else:
         raise ValueError(f"unknown cloud format '{suffix}' of '{path}' (expected .pcd, .ply, .npy, .npz)")
-    return Cloud(points, colors)
+    try:
+        return Cloud(points, colors)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"'{path}' holds no valid cloud: {error}") from error
 
 
 def _load_numpy(path: str, suffix: str):
     try:
+        if suffix == ".npy":
+            return np.load(path, allow_pickle=False), None
         with np.load(path, allow_pickle=False) as data:
-            if suffix == ".npy":
-                return np.array(data), None
             if "points" not in data:
                 raise ValueError(f"'{path}' has no 'points' array (found {sorted(data.files)})")
             colors = np.array(data["colors"]) if "colors" in data else None
@@ -95,6 +100,8 @@ def _load_numpy(path: str, suffix: str):
 
 def save_cloud(path: str | os.PathLike, cloud: Cloud, *, binary: bool = True) -> None:
     """Write a cloud as `.pcd` or `.ply` (PCL's writers) or `.npz` (numpy)."""
+    if not isinstance(cloud, Cloud):
+        raise TypeError(f"save_cloud needs a Cloud, got {type(cloud).__name__} (wrap arrays in Cloud(points, colors))")
     path = os.fspath(path)
     suffix = _suffix(path)
     if suffix == ".pcd":

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._validation import (as_colors, as_indices, as_points, choice, count, fraction, positive,
-                          require_finite_points, vector3)
+from ._validation import (as_colors, as_indices, as_points, check_grid, choice, count, fraction,
+                          positive, require_finite_points, vector3)
 
 __all__ = [
     "Plane", "PlaneRemoval", "Texlets", "ObjectProperties", "SegmentedObject", "Segmentation",
@@ -92,7 +92,7 @@ def remove_planes(points, *, method: str = "ransac", max_planes: int = 2,
         params.max_iterations = count("max_iterations", max_iterations)
         params.sample_size = count("sample_size", sample_size, minimum=3)
         params.seed = count("seed", seed, minimum=0, maximum=2**32 - 1)
-        subset = as_indices(indices, len(points.reshape(-1, 3)))
+        subset = None if indices is None else _candidates(points, indices)
         if subset is not None and subset.size == 0:
             return PlaneRemoval([], subset)
         raw_fn = lambda: _core.remove_planes_ransac(points, subset, params)  # noqa: E731
@@ -104,11 +104,13 @@ def remove_planes(points, *, method: str = "ransac", max_planes: int = 2,
     return PlaneRemoval(_planes(raw["planes"]), raw["remaining"])
 
 
-def _cluster_params(tolerance, min_size, max_size):
+def _cluster_params(tolerance, min_size, max_size,
+                    names=("tolerance", "min_size", "max_size")):
+    """Euclidean clustering parameters; `names` are the caller's argument names, for errors."""
     params = _core.EuclideanClusterParams()
-    params.tolerance = positive("tolerance", tolerance)
-    params.min_size = count("min_size", min_size)
-    params.max_size = count("max_size", _NO_LIMIT if max_size is None else max_size,
+    params.tolerance = positive(names[0], tolerance)
+    params.min_size = count(names[1], min_size)
+    params.max_size = count(names[2], _NO_LIMIT if max_size is None else max_size,
                             minimum=params.min_size)
     return params
 
@@ -228,11 +230,12 @@ class Texlets:
         return len(self.planarity)
 
 
-def _texlet_params(cell_size, min_points, min_planarity, viewpoint):
+def _texlet_params(cell_size, min_points, min_planarity, viewpoint, prefix=""):
+    """Texlet parameters; `prefix` turns names into the caller's argument names, for errors."""
     params = _core.TexletParams()
-    params.cell_size = positive("cell_size", cell_size)
-    params.min_points = count("min_points", min_points, minimum=3)
-    params.min_planarity = fraction("min_planarity", min_planarity)
+    params.cell_size = positive(prefix + "cell_size", cell_size)
+    params.min_points = count(prefix + "min_points", min_points, minimum=3)
+    params.min_planarity = fraction(prefix + "min_planarity", min_planarity)
     params.viewpoint = [float(v) for v in vector3("viewpoint", viewpoint)]
     return params
 
@@ -258,7 +261,7 @@ def texlets(points, colors=None, indices=None, *, cell_size: float = 0.01, min_p
     cell_size : float, default 0.01 m
     min_points : int, default 5 points per cell
     min_planarity : float, default 0.2; planarity (l1 - l0) / l1 of the sorted PCA
-        eigenvalues l0 <= l1 <= l2 (cells whose points lie along a line are dropped too)
+        eigenvalues l0 <= l1 <= l2 (cells whose points lie along a line or a thin sliver are dropped too)
     viewpoint : sensor position in the cloud's frame, default the origin; normals face it
     """
     points = as_points(points)
@@ -266,8 +269,9 @@ def texlets(points, colors=None, indices=None, *, cell_size: float = 0.01, min_p
     subset = _object_subset(points, indices)
     if subset is not None and subset.size == 0:
         raise ValueError("the object has no finite points")
-    raw = _core.texlets(points, colors, subset, _texlet_params(cell_size, min_points,
-                                                               min_planarity, viewpoint))
+    params = _texlet_params(cell_size, min_points, min_planarity, viewpoint)
+    check_grid(points if subset is None else points.reshape(-1, 3)[subset], cell_size, "cell_size")
+    raw = _core.texlets(points, colors, subset, params)
     return Texlets(raw["positions"], raw["normals"], raw["colors"], raw["planarity"], raw["counts"])
 
 
@@ -356,13 +360,13 @@ def _properties(raw: dict) -> ObjectProperties:
 
 
 def object_properties(points, colors=None, indices=None, *,
-                      area_cell_size: float = 0.005) -> ObjectProperties:
+                      area_cell_size: float = 0.015) -> ObjectProperties:
     """Dominant colour (hue), size (visible area, principal extents) and shape (eccentricity).
 
     Parameters
     ----------
     points, colors, indices : the object (indices select it from a scene cloud)
-    area_cell_size : float, default 0.005 m; grid of the visible-area estimate
+    area_cell_size : float, default 0.015 m; grid of the visible-area estimate
     """
     points = as_points(points)
     colors = as_colors(colors, points)
@@ -372,6 +376,8 @@ def object_properties(points, colors=None, indices=None, *,
         raise ValueError(f"object properties need at least 3 finite points, got {n}")
     params = _core.PropertyParams()
     params.area_cell_size = positive("area_cell_size", area_cell_size)
+    check_grid(points if subset is None else points.reshape(-1, 3)[subset], area_cell_size,
+               "area_cell_size")
     return _properties(_core.object_properties(points, colors, subset, params))
 
 
@@ -417,7 +423,8 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
                     min_plane_inliers: int = 5000,
                     cluster_method: str = "supervoxel", cluster_tolerance: float = 0.02,
                     min_cluster_size: int = 100, max_cluster_size: int | None = None,
-                    supervoxel: dict | None = None, describe: bool = True,
+                    supervoxel: dict | None = None, bottom_cell_size: float = 0.005,
+                    describe: bool = True,
                     texlet_cell_size: float = 0.01, texlet_min_points: int = 5,
                     texlet_min_planarity: float = 0.2, viewpoint=(0.0, 0.0, 0.0),
                     bins: int = 12, seed: int = 0) -> Segmentation:
@@ -436,6 +443,10 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
     cluster_tolerance, min_cluster_size, max_cluster_size : Euclidean clustering,
         and the size bounds of every method
     supervoxel : overrides of `supervoxel_clusters` parameters, e.g. {"seed_resolution": 0.04}
+    bottom_cell_size : float, default 0.005 m; objects standing on a plane lose their
+        bottom to its inlier band, so band points just under an object's lowest
+        visible part (projected onto the plane in cells of this size) go back to
+        it; 0 disables. The cluster size bounds apply before this step.
     describe : compute texlets and the relation histogram per object (default True)
     texlet_cell_size, texlet_min_points, texlet_min_planarity, viewpoint : as `texlets`
     bins : relation histogram bins per axis, default 12
@@ -466,7 +477,8 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
                                                 allow_zero=True)
     ransac.seed = count("seed", seed, minimum=0, maximum=2**32 - 1)
     params.ransac, params.organized = ransac, organized
-    params.euclidean = _cluster_params(cluster_tolerance, min_cluster_size, max_cluster_size)
+    params.euclidean = _cluster_params(cluster_tolerance, min_cluster_size, max_cluster_size,
+                                       ("cluster_tolerance", "min_cluster_size", "max_cluster_size"))
     overrides = dict(supervoxel or {})
     unknown = set(overrides) - {n for n in dir(_SUPERVOXEL_DEFAULTS) if not n.startswith("_")}
     if unknown:
@@ -474,10 +486,13 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
     overrides.setdefault("min_size", params.euclidean.min_size)
     overrides.setdefault("max_size", params.euclidean.max_size)
     params.supervoxel = _supervoxel_params(**overrides)
+    params.bottom_cell_size = positive("bottom_cell_size", bottom_cell_size, allow_zero=True)
     params.describe = bool(describe)
     params.texlets = _texlet_params(texlet_cell_size, texlet_min_points, texlet_min_planarity,
-                                    viewpoint)
+                                    viewpoint, prefix="texlet_")
     params.angle_bins = params.distance_bins = count("bins", bins, maximum=1024)
+    if params.voxel_size > 0:
+        check_grid(points, params.voxel_size, "voxel_size")
     if params.voxel_size > 0 and "organized" in (plane_method, cluster_method):
         raise ValueError("a voxel grid discards the pixel layout: use voxel_size=0 with organized methods")
     if "organized" in (plane_method, cluster_method) and points.ndim != 3:

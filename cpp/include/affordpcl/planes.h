@@ -55,7 +55,9 @@ struct OrganizedPlaneParams {
   float max_curvature = 0.01f;  ///< points with higher surface curvature start no plane
   // Integral-image normal estimation:
   float max_depth_change_factor = 0.02f;
-  float normal_smoothing_size = 10.0f;  ///< pixels
+  // Pixels; at 10 the normals of a wall 1.5 m away under Kinect noise scatter
+  // beyond the angular threshold and the wall is not found.
+  float normal_smoothing_size = 20.0f;
 };
 
 /// PCL's OrganizedMultiPlaneSegmentation with integral-image normals. Requires

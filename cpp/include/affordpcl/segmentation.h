@@ -27,6 +27,9 @@ struct SceneParams {
   ClusterMethod cluster_method = ClusterMethod::Supervoxel;
   EuclideanClusterParams euclidean;
   SupervoxelParams supervoxel;
+  // Plane inliers above a plane and under an object's footprint (cells of this
+  // size, metres) are the object's bottom and go back to it; 0 disables.
+  float bottom_cell_size = 0.005f;
   bool describe = true;  ///< compute texlets and the relation histogram per object
   TexletParams texlets;
   int angle_bins = 12;

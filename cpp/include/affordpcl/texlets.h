@@ -10,7 +10,7 @@
 // PCA eigenvalues l0 <= l1 <= l2: 1 when the points lie in a plane, however the
 // plane cuts the cell, and 0 for a blob. Cells below the planarity threshold
 // are not surfaces and are dropped, and so are cells whose points lie along a
-// line (l1 < 0.01 l2), which has no normal.
+// line or a thin sliver (l1 < 0.4 l2), whose normal is poorly determined.
 #pragma once
 
 #include <vector>

@@ -22,9 +22,9 @@ def segmentation_ari(truth, predicted) -> float:
     """Adjusted Rand index over the points that either labelling puts in an object.
 
     Points in no object in both labellings are left out (they would inflate the
-    score with the table); every other point keeps its label, and all "no
-    object" labels count as one class, so objects bleeding into the table and
-    objects missed both lower the index.
+    score with the table). A point in no object in one labelling is a cluster
+    of its own there, so objects bleeding into the table, objects missed and
+    segments made of background all lower the index.
     """
     truth, predicted = _labels(truth, "truth"), _labels(predicted, "predicted")
     if truth.shape != predicted.shape:
@@ -32,7 +32,15 @@ def segmentation_ari(truth, predicted) -> float:
     used = (truth >= 0) | (predicted >= 0)
     if not used.any():
         raise ValueError("neither labelling has any object point")
-    return float(adjusted_rand_score(np.maximum(truth[used], -1), np.maximum(predicted[used], -1)))
+    return float(adjusted_rand_score(_singletons(truth[used]), _singletons(predicted[used])))
+
+
+def _singletons(labels: np.ndarray) -> np.ndarray:
+    """Labels with every negative ("no object") entry turned into a cluster of its own."""
+    out = labels.astype(np.int64)
+    missing = out < 0
+    out[missing] = out.max(initial=-1) + 1 + np.arange(missing.sum())
+    return out
 
 
 @dataclass(frozen=True)
