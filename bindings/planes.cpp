@@ -3,19 +3,24 @@
 #include "numpy_views.h"
 
 namespace affordpcl::bindings {
-namespace {
 
-py::dict to_python(const PlaneRemovalResult& result) {
-  py::list planes;
-  for (const Plane& plane : result.planes) {
+py::list planes_to_python(const std::vector<Plane>& planes) {
+  py::list out;
+  for (const Plane& plane : planes) {
     py::dict entry;
     entry["coefficients"] = to_array(std::vector<float>(plane.coefficients.data(),
                                                         plane.coefficients.data() + 4), {4});
     entry["inliers"] = to_array(plane.inliers);
-    planes.append(entry);
+    out.append(entry);
   }
+  return out;
+}
+
+namespace {
+
+py::dict to_python(const PlaneRemovalResult& result) {
   py::dict out;
-  out["planes"] = planes;
+  out["planes"] = planes_to_python(result.planes);
   out["remaining"] = to_array(result.remaining);
   return out;
 }

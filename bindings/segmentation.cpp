@@ -5,6 +5,7 @@
 namespace affordpcl::bindings {
 
 py::dict properties_to_python(const ObjectProperties& p);  // properties.cpp
+py::list planes_to_python(const std::vector<Plane>& planes);  // planes.cpp
 
 void bind_segmentation(py::module_& m) {
   py::enum_<PlaneMethod>(m, "PlaneMethod")
@@ -43,14 +44,6 @@ void bind_segmentation(py::module_& m) {
           py::gil_scoped_release release;
           scene = segment_objects(view, colour_view, params);
         }
-        py::list planes;
-        for (const Plane& plane : scene.planes) {
-          py::dict entry;
-          entry["coefficients"] = to_array(
-              std::vector<float>(plane.coefficients.data(), plane.coefficients.data() + 4), {4});
-          entry["inliers"] = to_array(plane.inliers);
-          planes.append(entry);
-        }
         py::list objects;
         for (const SceneObject& object : scene.objects) {
           py::dict entry;
@@ -66,7 +59,7 @@ void bind_segmentation(py::module_& m) {
         py::dict timings;
         for (const auto& [stage, ms] : scene.timings_ms) timings[py::str(stage)] = ms;
         py::dict out;
-        out["planes"] = planes;
+        out["planes"] = planes_to_python(scene.planes);
         out["objects"] = objects;
         out["timings_ms"] = timings;
         return out;

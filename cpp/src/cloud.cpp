@@ -49,4 +49,16 @@ Indices finite_indices(const PointsView& points) {
   return out;
 }
 
+Moments moments(const PointsView& points, const Indices& indices) {
+  Moments m{Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero()};
+  for (int i : indices) m.mean += points[i].cast<double>();
+  m.mean /= static_cast<double>(indices.size());
+  for (int i : indices) {
+    const Eigen::Vector3d d = points[i].cast<double>() - m.mean;
+    m.covariance.noalias() += d * d.transpose();
+  }
+  m.covariance /= static_cast<double>(indices.size());
+  return m;
+}
+
 }  // namespace affordpcl

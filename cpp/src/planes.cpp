@@ -47,18 +47,11 @@ Indices without(const Indices& sorted_all, const Indices& sorted_removed) {
 
 Eigen::Vector4f fit_plane(const PointsView& points, const Indices& indices) {
   require(indices.size() >= 3, "a plane needs at least 3 points");
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : indices) mean += points[i].cast<double>();
-  mean /= static_cast<double>(indices.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (int i : indices) {
-    const Eigen::Vector3d d = points[i].cast<double>() - mean;
-    scatter.noalias() += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);
+  const Moments m = moments(points, indices);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(m.covariance);
   const Eigen::Vector3d normal = solver.eigenvectors().col(0);
   Eigen::Vector4f plane;
-  plane << normal.cast<float>(), static_cast<float>(-normal.dot(mean));
+  plane << normal.cast<float>(), static_cast<float>(-normal.dot(m.mean));
   return oriented_toward_origin(plane);
 }
 

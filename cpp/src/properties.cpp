@@ -105,16 +105,9 @@ ObjectProperties object_properties(const PointsView& points, const ColorsView& c
 
   ObjectProperties out;
   out.n_points = members.size();
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i : members) mean += points[i].cast<double>();
-  mean /= static_cast<double>(members.size());
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  for (int i : members) {
-    const Eigen::Vector3d d = points[i].cast<double>() - mean;
-    covariance.noalias() += d * d.transpose();
-  }
-  covariance /= static_cast<double>(members.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  const Moments m = moments(points, members);
+  const Eigen::Vector3d& mean = m.mean;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(m.covariance);
   // Eigen sorts ascending; we report the major axis first.
   Eigen::Matrix3d axes = solver.eigenvectors().rowwise().reverse();
   const Eigen::Vector3d variances = solver.eigenvalues().reverse().cwiseMax(0.0);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace affordpcl {
 namespace {
@@ -40,16 +42,63 @@ struct Columns {
   }
 };
 
-float largest_squared_distance(const Columns& t, std::size_t k) {
-  float best = 0.0f;
+// The two pair loops are compiled for AVX2 as well as for the baseline, and
+// the loader picks the clone the CPU supports (GCC function multiversioning).
+// They touch plain float arrays only, never an Eigen or PCL type, so the
+// alignment caveat of docs/PCL_NOTES.md does not apply.
+#define AFFORDPCL_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+
+// The maximum is taken over the bit patterns: for non-negative floats they
+// order like the values, and an integer max reduction vectorises (a float one
+// would need -ffinite-math-only).
+AFFORDPCL_SIMD_CLONES
+float largest_squared_distance(const float* x, const float* y, const float* z, std::size_t k) {
+  std::int32_t best = 0;
   for (std::size_t i = 0; i < k; ++i) {
-    const float xi = t.x[i], yi = t.y[i], zi = t.z[i];
+    const float xi = x[i], yi = y[i], zi = z[i];
     for (std::size_t j = i + 1; j < k; ++j) {
-      const float dx = xi - t.x[j], dy = yi - t.y[j], dz = zi - t.z[j];
-      best = std::max(best, dx * dx + dy * dy + dz * dz);
+      const float dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const float d2 = dx * dx + dy * dy + dz * dz;
+      std::int32_t bits;
+      std::memcpy(&bits, &d2, sizeof bits);
+      best = bits > best ? bits : best;
     }
   }
-  return best;
+  float out;
+  std::memcpy(&out, &best, sizeof out);
+  return out;
+}
+
+struct RowBins {
+  float angle_scale, distance_scale;
+  int distance_offset, last_angle, last_distance, distance_bins;
+};
+
+/// Bin index of the pair (i, j) for every j > i, into out[j - i - 1].
+AFFORDPCL_SIMD_CLONES
+void bin_row(const Columns& t, std::size_t i, std::size_t k, const RowBins& b, int* out) {
+  const float xi = t.x[i], yi = t.y[i], zi = t.z[i];
+  const float nxi = t.nx[i], nyi = t.ny[i], nzi = t.nz[i];
+  const std::size_t m = k - i - 1;
+  const float* xj = t.x.data() + i + 1;
+  const float* yj = t.y.data() + i + 1;
+  const float* zj = t.z.data() + i + 1;
+  const float* nxj = t.nx.data() + i + 1;
+  const float* nyj = t.ny.data() + i + 1;
+  const float* nzj = t.nz.data() + i + 1;
+  // Plain ternaries, not std::min/max: GCC turns them into vector selects.
+  for (std::size_t s = 0; s < m; ++s) {
+    float c = nxi * nxj[s] + nyi * nyj[s] + nzi * nzj[s];
+    c = c > 1.0f ? 1.0f : c;
+    c = c < -1.0f ? -1.0f : c;
+    const float dx = xi - xj[s], dy = yi - yj[s], dz = zi - zj[s];
+    const float d = std::sqrt(dx * dx + dy * dy + dz * dz);
+    int a = static_cast<int>(fast_acos(c) * b.angle_scale);
+    int e = static_cast<int>(d * b.distance_scale) + b.distance_offset;
+    a = a < b.last_angle ? a : b.last_angle;
+    e = e < b.last_distance ? e : b.last_distance;
+    out[s] = a * b.distance_bins + e;
+  }
 }
 
 }  // namespace
@@ -64,7 +113,7 @@ std::vector<float> relation_histogram(const float* positions, const float* norma
   require(angle_bins <= 1024 && distance_bins <= 1024, "bin counts must be <= 1024");
 
   const Columns t(positions, normals, k);
-  const float max_squared = largest_squared_distance(t, k);
+  const float max_squared = largest_squared_distance(t.x.data(), t.y.data(), t.z.data(), k);
   require(std::isfinite(max_squared), "texlet positions are too far apart (float overflow)");
   const float angle_scale = static_cast<float>(angle_bins / M_PI);
   const int last_angle = angle_bins - 1, last_distance = distance_bins - 1;
@@ -76,30 +125,11 @@ std::vector<float> relation_histogram(const float* positions, const float* norma
   const std::size_t bins = static_cast<std::size_t>(angle_bins) * distance_bins;
   std::vector<std::uint32_t> counts(4 * bins, 0);
   std::vector<int> row(k);
+  const RowBins row_bins{angle_scale, distance_scale, distance_offset, last_angle, last_distance,
+                         distance_bins};
   for (std::size_t i = 0; i + 1 < k; ++i) {
-    const float xi = t.x[i], yi = t.y[i], zi = t.z[i];
-    const float nxi = t.nx[i], nyi = t.ny[i], nzi = t.nz[i];
     const std::size_t m = k - i - 1;
-    const float* xj = t.x.data() + i + 1;
-    const float* yj = t.y.data() + i + 1;
-    const float* zj = t.z.data() + i + 1;
-    const float* nxj = t.nx.data() + i + 1;
-    const float* nyj = t.ny.data() + i + 1;
-    const float* nzj = t.nz.data() + i + 1;
-    int* out = row.data();
-    // Plain ternaries, not std::min/max: GCC turns them into vector selects.
-    for (std::size_t s = 0; s < m; ++s) {
-      float c = nxi * nxj[s] + nyi * nyj[s] + nzi * nzj[s];
-      c = c > 1.0f ? 1.0f : c;
-      c = c < -1.0f ? -1.0f : c;
-      const float dx = xi - xj[s], dy = yi - yj[s], dz = zi - zj[s];
-      const float d = std::sqrt(dx * dx + dy * dy + dz * dz);
-      int a = static_cast<int>(fast_acos(c) * angle_scale);
-      int b = static_cast<int>(d * distance_scale) + distance_offset;
-      a = a < last_angle ? a : last_angle;
-      b = b < last_distance ? b : last_distance;
-      out[s] = a * distance_bins + b;
-    }
+    bin_row(t, i, k, row_bins, row.data());
     std::size_t s = 0;
     for (; s + 4 <= m; s += 4) {
       ++counts[row[s]];

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 
 #include "affordpcl/filters.h"
 #include "affordpcl/relations.h"
@@ -79,39 +78,59 @@ constexpr float kFootprintHeight = 0.02f;  // metres above the plane
 
 void reclaim_object_bottoms(const PointsView& points, std::vector<Plane>& planes,
                             std::vector<Indices>& clusters, float cell) {
+  constexpr std::size_t kMaxGridCells = std::size_t{1} << 24;
   for (Plane& plane : planes) {
     const Eigen::Vector3f n = plane.coefficients.head<3>();
+    const float d = plane.coefficients[3];
     const Eigen::Vector3f e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-    auto key = [&](const Eigen::Vector3f& p) {
-      const auto u = static_cast<std::int64_t>(std::floor(e1.dot(p) / cell));
-      const auto v = static_cast<std::int64_t>(std::floor(e2.dot(p) / cell));
-      return (u << 32) ^ (v & 0xffffffff);
-    };
-    std::unordered_map<std::int64_t, int> owner;  // footprint cell -> cluster (-1: several)
+    auto in_plane = [&](const Eigen::Vector3f& p) { return Eigen::Vector2f(e1.dot(p), e2.dot(p)); };
+
+    // The lowest part of every object, and its extent on the plane.
+    std::vector<std::pair<int, Eigen::Vector2f>> low;
     Eigen::Vector2f lower(INFINITY, INFINITY), upper(-INFINITY, -INFINITY);
-    for (std::size_t c = 0; c < clusters.size(); ++c) {
-      for (int i : clusters[c]) {
-        const Eigen::Vector3f p = points[i];
-        if (n.dot(p) + plane.coefficients[3] > kFootprintHeight) continue;
-        const Eigen::Vector2f uv(e1.dot(p), e2.dot(p));
-        lower = lower.cwiseMin(uv);
-        upper = upper.cwiseMax(uv);
-        auto [it, inserted] = owner.emplace(key(p), static_cast<int>(c));
-        if (!inserted && it->second != static_cast<int>(c)) it->second = -1;
-      }
+    for (std::size_t c = 0; c < clusters.size(); ++c)
+      for (int i : clusters[c])
+        if (n.dot(points[i]) + d <= kFootprintHeight) {
+          const Eigen::Vector2f uv = in_plane(points[i]);
+          low.emplace_back(static_cast<int>(c), uv);
+          lower = lower.cwiseMin(uv);
+          upper = upper.cwiseMax(uv);
+        }
+    if (low.empty()) continue;
+
+    // A dense grid of footprint cells over that extent (coarser if it would be
+    // huge): -1 = no object, -2 = several objects, else the object.
+    float size = cell;
+    auto columns = [&] { return static_cast<std::size_t>((upper - lower).x() / size) + 1; };
+    auto rows = [&] { return static_cast<std::size_t>((upper - lower).y() / size) + 1; };
+    while (columns() * rows() > kMaxGridCells) size *= 2;
+    const std::size_t width = columns(), height = rows();
+    std::vector<int> owner(width * height, -1);
+    auto cell_of = [&](const Eigen::Vector2f& uv) {
+      return static_cast<std::size_t>((uv.y() - lower.y()) / size) * width +
+             static_cast<std::size_t>((uv.x() - lower.x()) / size);
+    };
+    for (const auto& [c, uv] : low) {
+      int& o = owner[cell_of(uv)];
+      o = (o == -1 || o == c) ? c : -2;
     }
-    if (owner.empty()) continue;
+
     Indices kept;
+    kept.reserve(plane.inliers.size());
     std::vector<Indices> gained(clusters.size());
     for (int i : plane.inliers) {
       const Eigen::Vector3f p = points[i];
-      const Eigen::Vector2f uv(e1.dot(p), e2.dot(p));
-      const bool near = (uv.array() >= lower.array()).all() && (uv.array() <= upper.array()).all();
-      const auto found = near && n.dot(p) + plane.coefficients[3] > 0 ? owner.find(key(p)) : owner.end();
-      if (found == owner.end() || found->second < 0)
+      int o = -1;
+      // Cheapest test first: most plane points are below it or far from objects.
+      if (n.dot(p) + d > 0) {
+        const Eigen::Vector2f uv = in_plane(p);
+        if ((uv.array() >= lower.array()).all() && (uv.array() <= upper.array()).all())
+          o = owner[cell_of(uv)];
+      }
+      if (o < 0)
         kept.push_back(i);
       else
-        gained[found->second].push_back(i);
+        gained[o].push_back(i);
     }
     plane.inliers.swap(kept);
     for (std::size_t c = 0; c < clusters.size(); ++c) {

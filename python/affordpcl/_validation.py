@@ -32,8 +32,10 @@ def as_points(points, name: str = "points") -> np.ndarray:
         raise ValueError(f"{name} is empty")
     with np.errstate(invalid="ignore", over="ignore"):
         array = np.ascontiguousarray(array, dtype=np.float32)
-        # fmax skips NaN (missing points) and keeps inf: one pass checks both.
-        largest = float(np.fmax.reduce(np.abs(array).reshape(-1), initial=0.0))
+        # fmax/fmin skip NaN (missing points) and keep inf: two passes, no copy.
+        flat = array.reshape(-1)
+        largest = max(float(np.fmax.reduce(flat, initial=0.0)),
+                      -float(np.fmin.reduce(flat, initial=0.0)))
     if np.isinf(largest):
         raise ValueError(f"{name} contain infinite values (use NaN for missing points)")
     if largest > MAX_COORDINATE:

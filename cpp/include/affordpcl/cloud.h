@@ -69,4 +69,12 @@ pcl::PointCloud<pcl::PointXYZRGBA>::Ptr to_pcl_xyzrgba(const PointsView& points,
 /// Indices of the points whose three coordinates are finite.
 Indices finite_indices(const PointsView& points);
 
+/// Mean and population covariance of points[indices] (non-empty), in double
+/// precision (two passes: single precision loses millimetres at metres range).
+struct Moments {
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d covariance;
+};
+Moments moments(const PointsView& points, const Indices& indices);
+
 }  // namespace affordpcl
