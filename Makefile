@@ -6,6 +6,9 @@ VENV    := .venv
 PY      := $(VENV)/bin/python
 BUILD   := build/cmake
 SOURCES := $(shell find cpp bindings python -type f -not -name '*.pyc') CMakeLists.txt pyproject.toml
+# --no-build-isolation and a fixed build dir keep rebuilds incremental; the same
+# build dir also holds the C++ tests that `make test` runs with ctest.
+PIP_BUILD := --no-build-isolation -C build-dir=$(BUILD) -C cmake.define.AFFORDPCL_BUILD_TESTS=ON
 
 .PHONY: install demo test ctest pytest bench clean
 install: $(VENV)/.installed
@@ -17,21 +20,18 @@ $(VENV)/.system-deps: scripts/install-system-deps.sh
 $(VENV)/bin/python:
 	python3 -m venv $(VENV)
 
-# --no-build-isolation and a fixed build dir keep rebuilds incremental; the same
-# build dir also holds the C++ tests that `make test` runs with ctest.
 $(VENV)/.installed: $(VENV)/bin/python $(VENV)/.system-deps $(SOURCES)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
-	$(PY) -m pip install -q --no-build-isolation \
-	    -C build-dir=$(BUILD) -C cmake.define.AFFORDPCL_BUILD_TESTS=ON ".[test]"
+	$(PY) -m pip install -q $(PIP_BUILD) ".[test]"
 	touch $@
 
 demo: install
 	$(VENV)/bin/affordpcl demo
 
 ctest: install
-	cmake --build $(BUILD) --target affordpcl_tests
-	PATH=$(abspath $(VENV))/bin:$$PATH ctest --test-dir $(BUILD) --output-on-failure
+	$(VENV)/bin/cmake --build $(BUILD) --target affordpcl_tests
+	$(VENV)/bin/ctest --test-dir $(BUILD) --output-on-failure
 
 pytest: install
 	cd tests && PYTHONHASHSEED=0 ../$(VENV)/bin/python -m pytest -q -p no:cacheprovider
@@ -39,7 +39,7 @@ pytest: install
 test: ctest pytest
 
 bench: install
-	$(PY) -m pip install -q ".[bench]" --no-build-isolation -C build-dir=$(BUILD)
+	$(PY) -m pip install -q $(PIP_BUILD) ".[test,bench]"
 	$(PY) benchmarks/perception.py
 
 clean:
