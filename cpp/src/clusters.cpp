@@ -13,6 +13,7 @@
 #include <pcl/segmentation/supervoxel_clustering.h>
 
 #include "affordpcl/color.h"
+#include "affordpcl/filters.h"
 
 namespace affordpcl {
 namespace {
@@ -232,21 +233,24 @@ std::vector<Indices> supervoxel_clusters(const PointsView& points, const ColorsV
           "the points span too many voxels for supervoxel clustering (more than 2^20 per axis, "
           "or beyond 1e6 m): raise voxel_resolution or crop the cloud");
 
-  // VCCS works on an unorganized copy of the candidate points only, so that the
-  // planes cannot connect objects.
+  // VCCS works on the candidate points only, so that the planes cannot connect
+  // objects. It voxelises its input anyway: handing it one centroid per voxel
+  // (with the voxel's mean colour) makes its octree several times cheaper to
+  // build, and the voxel grid maps the result back to the points.
+  const VoxelGrid grid = voxel_grid(points, colors, indices, params.voxel_resolution);
+  const VoxelMembers members_of(grid, indices);
   using PointT = pcl::PointXYZRGBA;
   auto cloud = pcl::make_shared<pcl::PointCloud<PointT>>();
-  cloud->resize(indices.size());
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    auto& q = (*cloud)[k];
-    q.getVector3fMap() = points[indices[k]];
-    if (colors.empty()) {
+  cloud->resize(grid.voxels());
+  for (std::size_t v = 0; v < grid.voxels(); ++v) {
+    auto& q = (*cloud)[v];
+    q.getVector3fMap() = Eigen::Map<const Eigen::Vector3f>(&grid.centroids[3 * v]);
+    if (grid.colors.empty()) {
       q.r = q.g = q.b = 255;
     } else {
-      const std::uint8_t* c = colors[indices[k]];
-      q.r = c[0];
-      q.g = c[1];
-      q.b = c[2];
+      q.r = grid.colors[3 * v];
+      q.g = grid.colors[3 * v + 1];
+      q.b = grid.colors[3 * v + 2];
     }
     q.a = 255;
   }
@@ -290,12 +294,7 @@ std::vector<Indices> supervoxel_clusters(const PointsView& points, const ColorsV
     refine_boundaries(*cloud, supervoxel_of, adjacency, by_label);
   }
   std::vector<Indices> clusters;
-  for (auto& entry : by_label) {
-    Indices members;
-    members.reserve(entry.second.size());
-    for (int k : entry.second) members.push_back(indices[k]);
-    clusters.push_back(std::move(members));
-  }
+  for (const auto& entry : by_label) clusters.push_back(members_of.expand(entry.second));
   return finish(std::move(clusters), params.min_size, params.max_size);
 }
 

@@ -1,5 +1,7 @@
 #include "affordpcl/filters.h"
 
+#include <algorithm>
+
 #include "affordpcl/voxel_hash.h"
 
 namespace affordpcl {
@@ -42,6 +44,18 @@ VoxelGrid voxel_grid(const PointsView& points, const ColorsView& colors, const I
     }
   }
   return grid;
+}
+
+VoxelMembers::VoxelMembers(const VoxelGrid& grid, const Indices& indices)
+    : members_(grid.voxels()) {
+  for (std::size_t k = 0; k < indices.size(); ++k) members_[grid.voxel_of[k]].push_back(indices[k]);
+}
+
+Indices VoxelMembers::expand(const Indices& voxels) const {
+  Indices out;
+  for (int v : voxels) out.insert(out.end(), members_[v].begin(), members_[v].end());
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace affordpcl

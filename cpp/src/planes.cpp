@@ -25,6 +25,7 @@ Eigen::Vector4f oriented_toward_origin(Eigen::Vector4f plane) {
 Indices within_distance(const PointsView& points, const Indices& candidates,
                         const Eigen::Vector4f& plane, float threshold, float threshold_range) {
   Indices out;
+  out.reserve(candidates.size());
   const float inverse_range2 = threshold_range > 0 ? 1.0f / (threshold_range * threshold_range) : 0;
   for (int i : candidates) {
     const auto p = points[i];
@@ -66,7 +67,8 @@ PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices&
 
   PlaneRemovalResult result;
   result.remaining = candidates.empty() ? finite_indices(points) : candidates;
-  std::sort(result.remaining.begin(), result.remaining.end());
+  if (!std::is_sorted(result.remaining.begin(), result.remaining.end()))
+    std::sort(result.remaining.begin(), result.remaining.end());
   std::mt19937 rng(params.seed);
 
   for (int plane_count = 0; plane_count < params.max_planes; ++plane_count) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <limits>
 
 #include "affordpcl/filters.h"
@@ -23,23 +24,6 @@ class StageTimer {
  private:
   std::vector<std::pair<std::string, double>>& sink_;
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
-
-/// Maps index sets over voxel centroids back to the input points they hold.
-class VoxelMapping {
- public:
-  VoxelMapping(const VoxelGrid& grid, const Indices& points) : members_(grid.voxels()) {
-    for (std::size_t k = 0; k < points.size(); ++k) members_[grid.voxel_of[k]].push_back(points[k]);
-  }
-  Indices expand(const Indices& voxels) const {
-    Indices out;
-    for (int v : voxels) out.insert(out.end(), members_[v].begin(), members_[v].end());
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  std::vector<Indices> members_;
 };
 
 std::vector<Indices> cluster(const PointsView& points, const ColorsView& colors,
@@ -87,6 +71,8 @@ void reclaim_object_bottoms(const PointsView& points, std::vector<Plane>& planes
 
     // The lowest part of every object, and its extent on the plane.
     std::vector<std::pair<int, Eigen::Vector2f>> low;
+    low.reserve(std::accumulate(clusters.begin(), clusters.end(), std::size_t{0},
+                                [](std::size_t n, const Indices& c) { return n + c.size(); }));
     Eigen::Vector2f lower(INFINITY, INFINITY), upper(-INFINITY, -INFINITY);
     for (std::size_t c = 0; c < clusters.size(); ++c)
       for (int i : clusters[c])
@@ -106,9 +92,10 @@ void reclaim_object_bottoms(const PointsView& points, std::vector<Plane>& planes
     while (columns() * rows() > kMaxGridCells) size *= 2;
     const std::size_t width = columns(), height = rows();
     std::vector<int> owner(width * height, -1);
+    const float inverse_size = 1.0f / size;
     auto cell_of = [&](const Eigen::Vector2f& uv) {
-      return static_cast<std::size_t>((uv.y() - lower.y()) / size) * width +
-             static_cast<std::size_t>((uv.x() - lower.x()) / size);
+      return static_cast<std::size_t>((uv.y() - lower.y()) * inverse_size) * width +
+             static_cast<std::size_t>((uv.x() - lower.x()) * inverse_size);
     };
     for (const auto& [c, uv] : low) {
       int& o = owner[cell_of(uv)];
@@ -135,8 +122,8 @@ void reclaim_object_bottoms(const PointsView& points, std::vector<Plane>& planes
     plane.inliers.swap(kept);
     for (std::size_t c = 0; c < clusters.size(); ++c) {
       if (gained[c].empty()) continue;
-      clusters[c].insert(clusters[c].end(), gained[c].begin(), gained[c].end());
-      std::sort(clusters[c].begin(), clusters[c].end());
+      const auto middle = clusters[c].insert(clusters[c].end(), gained[c].begin(), gained[c].end());
+      std::inplace_merge(clusters[c].begin(), middle, clusters[c].end());  // both ascending
     }
   }
 }
@@ -164,7 +151,7 @@ SceneSegmentation segment_objects(const PointsView& points, const ColorsView& co
     const VoxelGrid grid = voxel_grid(points, colors, finite, params.voxel_size);
     const PointsView centroids{grid.centroids.data(), grid.voxels(), grid.voxels(), 1};
     const ColorsView voxel_colors{grid.colors.empty() ? nullptr : grid.colors.data(), grid.voxels()};
-    const VoxelMapping mapping(grid, finite);
+    const VoxelMembers mapping(grid, finite);
     timer.lap("voxel_grid");
     Indices all_voxels(grid.voxels());
     for (std::size_t v = 0; v < all_voxels.size(); ++v) all_voxels[v] = static_cast<int>(v);

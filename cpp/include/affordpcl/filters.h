@@ -17,6 +17,18 @@ struct VoxelGrid {
   std::size_t voxels() const { return centroids.size() / 3; }
 };
 
+/// The input points each voxel holds, to map results on centroids back to them.
+class VoxelMembers {
+ public:
+  /// `indices` are those the grid was built from.
+  VoxelMembers(const VoxelGrid& grid, const Indices& indices);
+  /// The input points of the given voxels, ascending.
+  Indices expand(const Indices& voxels) const;
+
+ private:
+  std::vector<Indices> members_;
+};
+
 /// Buckets points[indices] into cubes of side leaf_size (metres).
 /// Requires leaf_size > 0 and finite points at the given indices.
 VoxelGrid voxel_grid(const PointsView& points, const ColorsView& colors, const Indices& indices,
