@@ -1,0 +1,150 @@
+"""JointSVM (MMR): the dual it solves, what it learns, its confidences and its estimator API."""
+import numpy as np
+import pytest
+from sklearn.base import clone
+from sklearn.exceptions import NotFittedError
+from sklearn.model_selection import GridSearchCV, GroupKFold
+
+from affordpcl.learn import JointSVM, normalized_polynomial_kernel
+
+LABELS = np.array([[1, 1, 0, 0, 0], [0, 0, 1, 1, 0], [0, 1, 0, 1, 1]])
+
+
+def _data(n_per_class=30, seed=0, dims=144, spread=30.0):
+    """Histograms drawn around three prototypes, one label vector per prototype."""
+    rng = np.random.default_rng(seed)
+    prototypes = rng.dirichlet(np.full(dims, 0.3), size=len(LABELS))
+    X, Y, groups = [], [], []
+    for k, prototype in enumerate(prototypes):
+        X.append(rng.dirichlet(prototype * dims * spread + 0.05, size=n_per_class))
+        Y.append(np.repeat(LABELS[k][None], n_per_class, axis=0))
+        groups += [f"object{k}_{j % 5}" for j in range(n_per_class)]
+    return np.vstack(X), np.vstack(Y), np.array(groups)
+
+
+def _dual_objective(beta, Q):
+    return beta.sum() - 0.5 * beta @ Q @ beta
+
+
+def _coordinate_ascent(Q, C, sweeps=3000):
+    """Reference solver of the MMR dual (ALGORITHMS.md 1.4 a)."""
+    beta = np.zeros(len(Q))
+    for _ in range(sweeps):
+        for i in range(len(Q)):
+            beta[i] = np.clip(beta[i] + (1 - Q[i] @ beta) / Q[i, i], 0, C)
+    return beta
+
+
+def test_one_class_solution_solves_the_mmr_dual():
+    X, Y, _ = _data(n_per_class=20)
+    model = JointSVM(nu=0.3, tol=1e-6).fit(X, Y)
+    Xn = X / X.sum(axis=1, keepdims=True)
+    signs = 2.0 * Y - 1
+    Q = normalized_polynomial_kernel(Xn, Xn, degree=3, coef0=1) * (signs @ signs.T / Y.shape[1])
+    beta = np.zeros(len(X))
+    beta[model.support_] = model.dual_coef_
+    assert np.all(beta >= -1e-9) and np.all(beta <= model.C_ + 1e-9)
+    gradient = Q @ beta - 1
+    free = (beta > 1e-6) & (beta < model.C_ - 1e-6)
+    assert free.any()
+    assert np.abs(gradient[free]).max() < 1e-3          # KKT on free variables
+    assert gradient[beta <= 1e-6].min() > -1e-3        # at the lower bound
+    reference = _coordinate_ascent(Q, model.C_)
+    assert _dual_objective(beta, Q) == pytest.approx(_dual_objective(reference, Q), rel=1e-4)
+
+
+def test_learns_label_vectors_of_new_samples():
+    X, Y, _ = _data(seed=0)
+    train = np.arange(len(X)) % 3 != 0
+    model = JointSVM().fit(X[train], Y[train])
+    X_test, Y_test = X[~train], Y[~train]
+    inferred = model.predict_inferred(X_test)
+    assert (inferred == Y_test).all(axis=1).mean() >= 0.95
+    scores = model.predict_confidence(X_test)
+    assert np.all((scores >= 0) & (scores <= 1))
+    assert np.all(scores[inferred == 0] == 0)           # '-' in paper 1's Table 2
+    assert np.median(scores[inferred == 1]) > 0.8
+    np.testing.assert_array_equal(model.predict(X_test, threshold=0.5), scores >= 0.5)
+
+
+def test_candidates_are_training_label_vectors():
+    X, Y, _ = _data()
+    model = JointSVM().fit(X, Y)
+    rows = {tuple(r) for r in model.predict_inferred(X)}
+    assert rows <= {tuple(r) for r in LABELS}
+    hypercube = JointSVM(decoding="hypercube").fit(X, Y)
+    assert hypercube.predict_inferred(X).shape == Y.shape
+
+
+def test_user_output_kernel_equal_to_the_linear_one_gives_the_same_model():
+    X, Y, _ = _data(n_per_class=15)
+    linear = JointSVM().fit(X, Y)
+    custom = JointSVM(output_kernel=lambda A, B: A @ B.T / A.shape[1]).fit(X, Y)
+    np.testing.assert_allclose(linear.predict_confidence(X), custom.predict_confidence(X), atol=1e-8)
+
+
+@pytest.mark.parametrize("mode", ["closeness", "one_sided", "literal"])
+@pytest.mark.parametrize("calibration", ["scalar", "per_affordance"])
+def test_confidence_variants_stay_in_range(mode, calibration):
+    X, Y, groups = _data(n_per_class=15)
+    model = JointSVM(confidence_mode=mode, calibration=calibration).fit(X, Y, groups=groups)
+    scores = model.predict_confidence(X)
+    assert np.all((scores >= 0) & (scores <= 1))
+    assert model.gamma_.shape == (Y.shape[1],)
+
+
+def test_out_of_fold_calibration_by_group():
+    X, Y, groups = _data(n_per_class=15)
+    model = JointSVM(calibration_source="out_of_fold").fit(X, Y, groups=groups)
+    assert np.isfinite(model.gamma_).all() and np.isfinite(model.mu_).all()
+    with pytest.raises(ValueError, match="groups"):
+        JointSVM(calibration_source="out_of_fold").fit(X, Y, groups=groups[:-1])
+
+
+def test_deterministic():
+    X, Y, _ = _data()
+    a = JointSVM().fit(X, Y).predict_confidence(X)
+    b = JointSVM().fit(X, Y).predict_confidence(X)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_sklearn_estimator_contract_and_grouped_grid_search():
+    X, Y, groups = _data()
+    model = JointSVM(nu=0.4)
+    assert clone(model).get_params() == model.get_params()
+    assert model.set_params(degree=2).degree == 2
+    search = GridSearchCV(JointSVM(), {"degree": [1, 3], "nu": [0.1, 0.5]},
+                          cv=GroupKFold(n_splits=3))
+    search.fit(X, Y, groups=groups)
+    assert set(search.best_params_) == {"degree", "nu"}
+    assert search.best_score_ > 0.5
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"nu": 0.0}, "nu"), ({"nu": 1.5}, "nu"), ({"degree": 0}, "degree"), ({"sigma": 0}, "sigma"),
+    ({"confidence_mode": "sure"}, "confidence_mode"), ({"decoding": "x"}, "decoding"),
+    ({"calibration": "x"}, "calibration"), ({"n_calibration_folds": 1}, "folds"),
+])
+def test_invalid_parameters(params, message):
+    X, Y, _ = _data(n_per_class=5)
+    with pytest.raises(ValueError, match=message):
+        JointSVM(**params).fit(X, Y)
+
+
+def test_invalid_inputs():
+    X, Y, _ = _data(n_per_class=5)
+    with pytest.raises(ValueError, match="0 and 1"):
+        JointSVM().fit(X, Y * 2)
+    with pytest.raises(ValueError, match="non-negative"):
+        JointSVM().fit(-X, Y)
+    with pytest.raises(ValueError, match="positive sum"):
+        JointSVM().fit(np.vstack([X[:-1], np.zeros((1, X.shape[1]))]), Y)
+    with pytest.raises(ValueError):
+        JointSVM().fit(X, Y[:-1])
+    with pytest.raises(NotFittedError):
+        JointSVM().predict_confidence(X)
+    model = JointSVM().fit(X, Y)
+    with pytest.raises(ValueError, match="features"):
+        model.predict_confidence(X[:, :10])
+    with pytest.raises(ValueError, match="threshold"):
+        model.predict(X, threshold=2)
