@@ -27,6 +27,8 @@ dimensions, ``View.normals`` the exact surface normals.
 """
 from __future__ import annotations
 
+import abc
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,11 +74,12 @@ class View:
 
 # --- surface parts: each returns (points, normals) for n uniform samples, and its area ----------
 
-class _Part:
+class _Part(abc.ABC):
     area: float
 
-    def sample(self, rng, n):  # pragma: no cover - interface
-        raise NotImplementedError
+    @abc.abstractmethod
+    def sample(self, rng, n):
+        """(points, normals) of n uniform samples of the part."""
 
 
 class _Rect(_Part):
