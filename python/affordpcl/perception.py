@@ -20,12 +20,17 @@ from ._validation import (as_colors, as_indices, as_points, check_grid, choice, 
                           positive, require_finite_points, vector3)
 
 __all__ = [
-    "Plane", "PlaneRemoval", "Texlets", "ObjectProperties", "SegmentedObject", "Segmentation",
+    "DESCRIPTOR_VERSION", "Plane", "PlaneRemoval", "Texlets", "ObjectProperties", "SegmentedObject", "Segmentation",
     "remove_planes", "euclidean_clusters", "supervoxel_clusters", "texlets",
     "relation_histogram", "describe", "object_properties", "segment_objects",
 ]
 
 _NO_LIMIT = 2**31 - 1
+
+#: Version of the descriptor's definition (texlets and relation histogram).
+#: Trained models and descriptor caches record it and refuse another: bump it
+#: whenever a change alters the descriptor computed for the same points.
+DESCRIPTOR_VERSION = 1
 
 
 @dataclass(frozen=True)

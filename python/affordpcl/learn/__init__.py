@@ -1,5 +1,6 @@
 """Learners above the geometry: paper 1's JointSVM (multi-label, with confidences)."""
 from .joint_svm import JointSVM
 from .kernels import normalized_polynomial_kernel
+from .persistence import load_model, save_model
 
-__all__ = ["JointSVM", "normalized_polynomial_kernel"]
+__all__ = ["JointSVM", "load_model", "normalized_polynomial_kernel", "save_model"]
