@@ -2,5 +2,7 @@
 from .joint_svm import JointSVM
 from .kernels import normalized_polynomial_kernel
 from .persistence import load_model, save_model
+from .selection import DEFAULT_GRID, select_model
 
-__all__ = ["JointSVM", "load_model", "normalized_polynomial_kernel", "save_model"]
+__all__ = ["DEFAULT_GRID", "JointSVM", "load_model", "normalized_polynomial_kernel", "save_model",
+           "select_model"]

@@ -1,0 +1,73 @@
+"""ROC curves of thresholded confidences, threshold-averaged over runs (ALGORITHMS.md 2.2).
+
+All (sample, affordance) pairs are pooled. At threshold tau a pair is predicted
+positive when its score s >= tau; affordances not inferred have s = 0, so the
+curve jumps from tau -> 0+ straight to (1, 1). Curves of several runs are
+averaged at fixed thresholds (threshold averaging), as in paper 1's Fig. 3.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+DEFAULT_THRESHOLDS = np.linspace(0.0, 1.0, 101)
+
+
+@dataclass(frozen=True)
+class RocCurve:
+    thresholds: np.ndarray   # ascending
+    fpr: np.ndarray
+    tpr: np.ndarray
+
+    @property
+    def auc(self) -> float:
+        """Trapezoidal area under the curve through (0, 0) and (1, 1)."""
+        order = np.lexsort((self.tpr, self.fpr))
+        fpr = np.concatenate([[0.0], self.fpr[order], [1.0]])
+        tpr = np.concatenate([[0.0], self.tpr[order], [1.0]])
+        return float(np.sum(np.diff(fpr) * (tpr[1:] + tpr[:-1]) / 2))
+
+
+def roc_curve(y_true, scores, thresholds=DEFAULT_THRESHOLDS) -> RocCurve:
+    """ROC of all pooled pairs (any shape, y_true in {0, 1}, scores in [0, 1])."""
+    truth = np.asarray(y_true).ravel()
+    scores = np.asarray(scores, dtype=np.float64).ravel()
+    if truth.shape != scores.shape:
+        raise ValueError(f"y_true and scores differ in size: {truth.size} vs {scores.size}")
+    if not np.isin(truth, (0, 1)).all():
+        raise ValueError("y_true must hold only 0 and 1")
+    positives, negatives = truth.sum(), (1 - truth).sum()
+    if positives == 0 or negatives == 0:
+        raise ValueError("a ROC curve needs both positive and negative pairs")
+    thresholds = np.sort(np.asarray(thresholds, dtype=np.float64))
+    predicted = scores[None, :] >= thresholds[:, None]
+    tpr = (predicted & (truth == 1)).sum(axis=1) / positives
+    fpr = (predicted & (truth == 0)).sum(axis=1) / negatives
+    return RocCurve(thresholds, fpr, tpr)
+
+
+@dataclass(frozen=True)
+class AveragedRoc:
+    mean: RocCurve           # threshold-averaged curve
+    runs: list[RocCurve]     # one per run (the grey curves of paper 1's Fig. 3)
+
+    @property
+    def auc_mean(self) -> float:
+        return float(np.mean([r.auc for r in self.runs]))
+
+    @property
+    def auc_sd(self) -> float:
+        return float(np.std([r.auc for r in self.runs]))
+
+
+def average_roc(curves: list[RocCurve]) -> AveragedRoc:
+    """Mean TPR and FPR at each threshold over runs that share their thresholds."""
+    if not curves:
+        raise ValueError("average_roc needs at least one curve")
+    thresholds = curves[0].thresholds
+    if any(not np.array_equal(c.thresholds, thresholds) for c in curves):
+        raise ValueError("curves must share their thresholds to be threshold-averaged")
+    mean = RocCurve(thresholds, np.mean([c.fpr for c in curves], axis=0),
+                    np.mean([c.tpr for c in curves], axis=0))
+    return AveragedRoc(mean, list(curves))
