@@ -16,6 +16,7 @@ void bind_relations(py::module_& m);
 void bind_properties(py::module_& m);
 void bind_io(py::module_& m);
 void bind_segmentation(py::module_& m);
+void bind_render(py::module_& m);
 }  // namespace affordpcl::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -42,4 +43,5 @@ PYBIND11_MODULE(_core, m) {
   bind_properties(m);
   bind_io(m);
   bind_segmentation(m);
+  bind_render(m);
 }

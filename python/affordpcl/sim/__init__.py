@@ -5,19 +5,23 @@ Two sources share one camera model (:class:`KinectCamera`) and one layout:
 * :mod:`~affordpcl.sim.scene`: pybullet tabletop scenes with real object
   meshes, rendered on the CPU (:func:`default_scene`);
 * :mod:`~affordpcl.sim.synthetic`: analytic scenes whose planes and labels are
-  known exactly (:func:`synthetic_scene`).
+  known exactly (:func:`synthetic_scene`);
+* :mod:`~affordpcl.sim.rasterizer`: meshes rendered by the C++ z-buffer
+  (:func:`render_meshes`), for training views of single objects.
 
-Both give organised clouds in the camera's optical frame, as PCL expects.
+All give organised clouds in the camera's optical frame, as PCL expects.
 """
 
 from .camera import KinectCamera, RGBDFrame
 from .noise import axial_sigma, kinect_depth_noise
+from .rasterizer import MeshPart, render_meshes
 from .scene import DEFAULT_OBJECTS, ObjectSpec, TabletopScene, default_scene
 from .synthetic import SCENE_NAMES, SyntheticScene, synthetic_scene, unorganized
 
 __all__ = [
     "DEFAULT_OBJECTS",
     "KinectCamera",
+    "MeshPart",
     "ObjectSpec",
     "RGBDFrame",
     "SCENE_NAMES",
@@ -26,6 +30,7 @@ __all__ = [
     "axial_sigma",
     "default_scene",
     "kinect_depth_noise",
+    "render_meshes",
     "synthetic_scene",
     "unorganized",
 ]
