@@ -1,0 +1,36 @@
+"""The `affordpcl` command line.
+
+One module per verb (`cli/<verb>.py`, each with `add_parser(verbs)` and
+`run(args)`); every verb has --help, --seed and --json PATH. Errors in the
+user's input (a missing or corrupt file, an absurd parameter) end the command
+with exit code 2 and one line on stderr naming what was wrong.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .. import __version__
+from . import demo, segment
+
+# The order of `affordpcl --help`.
+VERBS = (demo, segment)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="affordpcl", description="What is an unknown object for? Affordances from RGB-D clouds.")
+    parser.add_argument("--version", action="version", version=f"affordpcl {__version__}")
+    verbs = parser.add_subparsers(dest="verb", required=True, metavar="VERB")
+    for verb in VERBS:
+        verb.add_parser(verbs)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (ValueError, TypeError, OSError) as error:
+        print(f"affordpcl {args.verb}: error: {error}", file=sys.stderr)
+        return 2

@@ -1,0 +1,85 @@
+"""Helpers shared by the verbs: common options, tables, JSON output."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+METHODS = ("supervoxel", "euclidean", "organized")
+PLANE_METHODS = ("ransac", "organized", "none")
+
+
+def add_common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seed", type=int, default=0, help="seed of every random step (default 0)")
+    parser.add_argument("--json", metavar="PATH", help="also write the results as JSON to PATH")
+
+
+def add_pipeline(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--method", choices=METHODS, default="supervoxel",
+                        help="object clustering (default supervoxel: VCCS + LCCP)")
+    parser.add_argument("--plane-method", choices=PLANE_METHODS, default="ransac",
+                        help="plane removal (default ransac)")
+    parser.add_argument("--voxel-size", type=float, default=0.0, metavar="M",
+                        help="voxel grid edge in metres before segmentation (default 0: none)")
+
+
+def pipeline_kwargs(args) -> dict:
+    return dict(cluster_method=args.method, plane_method=args.plane_method,
+                voxel_size=args.voxel_size, seed=args.seed)
+
+
+def colour_name(props) -> str:
+    if props.achromatic:
+        grey = float(np.mean(props.dominant_rgb)) / 255.0
+        return "white" if grey > 0.8 else "black" if grey < 0.2 else "grey"
+    names = ((15, "red"), (45, "orange"), (70, "yellow"), (160, "green"), (200, "cyan"),
+             (260, "blue"), (320, "purple"), (360, "red"))
+    return next(name for limit, name in names if props.hue < limit)
+
+
+def object_rows(segmentation, matches=None, names=None):
+    header = ["#", "points", "centroid (m)", "extent (m)", "colour", "hue", "eccentricity"]
+    if matches is not None:
+        header += ["truth", "IoU"]
+    rows = []
+    for k, obj in enumerate(segmentation.objects):
+        p = obj.properties
+        row = [str(k), str(p.n_points), " ".join(f"{v:+.3f}" for v in p.centroid),
+               " ".join(f"{v:.3f}" for v in p.extent), colour_name(p),
+               "-" if p.achromatic else f"{p.hue:.0f}", f"{p.eccentricity:.2f}"]
+        if matches is not None:
+            best = max((m for m in matches if m.predicted_id == k), key=lambda m: m.iou, default=None)
+            row += ["-", "-"] if best is None else [names.get(best.truth_id, str(best.truth_id)),
+                                                    f"{best.iou:.2f}"]
+        rows.append(row)
+    return header, rows
+
+
+def print_table(header, rows, out=None) -> None:
+    out = sys.stdout if out is None else out
+    widths = [max(len(str(c)) for c in column) for column in zip(header, *rows)]
+    for line in [header, ["-" * w for w in widths], *rows]:
+        print("  ".join(str(c).rjust(w) for c, w in zip(line, widths)), file=out)
+
+
+def segmentation_json(segmentation) -> dict:
+    return {
+        "objects": [
+            {"indices": obj.indices.tolist(), "centroid": obj.centroid.tolist(),
+             "extent": obj.extent.tolist(), "properties": obj.properties.to_dict(),
+             "n_texlets": obj.n_texlets,
+             "descriptor": None if obj.descriptor is None else
+             [None if not np.isfinite(v) else float(v) for v in obj.descriptor]}
+            for obj in segmentation.objects
+        ],
+        "planes": [{"coefficients": p.coefficients.tolist(), "n_inliers": int(len(p.inliers))}
+                   for p in segmentation.planes],
+        "timings_ms": segmentation.timings_ms,
+    }
+
+
+def write_json(path, payload) -> None:
+    with open(path, "w") as stream:
+        json.dump(payload, stream, indent=1)
