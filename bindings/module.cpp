@@ -17,6 +17,7 @@ void bind_properties(py::module_& m);
 void bind_io(py::module_& m);
 void bind_segmentation(py::module_& m);
 void bind_render(py::module_& m);
+void bind_features(py::module_& m);
 }  // namespace affordpcl::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -44,4 +45,5 @@ PYBIND11_MODULE(_core, m) {
   bind_io(m);
   bind_segmentation(m);
   bind_render(m);
+  bind_features(m);
 }

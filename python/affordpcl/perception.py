@@ -22,7 +22,7 @@ from ._validation import (as_colors, as_indices, as_points, check_grid, choice, 
 __all__ = [
     "DESCRIPTOR_VERSION", "Plane", "PlaneRemoval", "Texlets", "ObjectProperties", "SegmentedObject", "Segmentation",
     "remove_planes", "euclidean_clusters", "supervoxel_clusters", "texlets",
-    "relation_histogram", "describe", "object_properties", "segment_objects",
+    "relation_histogram", "describe", "esf_descriptor", "object_properties", "segment_objects",
 ]
 
 _NO_LIMIT = 2**31 - 1
@@ -330,6 +330,36 @@ def describe(points, colors=None, *, cell_size: float = 0.01, min_points: int = 
         raise ValueError(f"the object yields {len(patches)} texlet(s) at cell_size={cell_size} m;"
                          " a descriptor needs at least 2")
     return relation_histogram(patches, bins=bins)
+
+
+#: Fewest finite points `esf_descriptor` accepts: PCL samples point triplets
+#: and would spin forever on a handful of points.
+ESF_MIN_POINTS = 16
+
+
+def esf_descriptor(points, indices=None, *, seed: int = 0) -> np.ndarray:
+    """PCL's Ensemble of Shape Functions (`pcl::ESFEstimation`): a (640,) global shape descriptor.
+
+    The baseline against our relation histogram (paper 1 compares with global
+    descriptors). PCL draws its 20,000 point triplets from a time-seeded rand();
+    ours are drawn from `seed` (cpp/src/features.cpp), so the same points and
+    seed give the same 640 values. The vector sums to 1. Scale is normalised.
+
+    Parameters
+    ----------
+    points : (N, 3) or (H, W, 3) array in metres; non-finite points are ignored
+    indices : optional indices selecting the object from a scene cloud
+    seed : int, default 0; seed of the triplet sampling (0 <= seed < 2**64)
+
+    Raises ValueError with fewer than 16 finite points or when they lie on a line.
+    """
+    points = as_points(points)
+    subset = _object_subset(points, indices)
+    n = len(points.reshape(-1, 3)) if subset is None else subset.size
+    if n < ESF_MIN_POINTS:
+        raise ValueError(f"ESF needs at least {ESF_MIN_POINTS} finite points, got {n}")
+    seed = count("seed", seed, minimum=0, maximum=2**64 - 1)
+    return _core.esf_descriptor(points, subset, seed)
 
 
 @dataclass(frozen=True)

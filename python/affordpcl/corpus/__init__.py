@@ -1,7 +1,11 @@
 """Object corpora: labelled meshes on disk (docs: ARCHITECTURE.md, "Object corpus on disk")."""
 from .affordances import AFFORDANCES, encode_affordances
-from .corpus import Corpus, CorpusObject, load_corpus
+from .corpus import Corpus, CorpusObject, load_corpus, write_corpus
 from .mesh import Mesh, read_mesh
+from .procedural import BUILTIN_FAMILIES, builtin_corpus, preview_corpus
+from .views import ViewParams, ViewSet, corpus_views, object_views, scene_views, sphere_viewpoints
 
-__all__ = ["AFFORDANCES", "Corpus", "CorpusObject", "Mesh", "encode_affordances", "load_corpus",
-           "read_mesh"]
+__all__ = ["AFFORDANCES", "BUILTIN_FAMILIES", "builtin_corpus", "preview_corpus", "write_corpus",
+           "Corpus", "CorpusObject", "Mesh", "encode_affordances", "load_corpus",
+           "read_mesh", "ViewParams", "ViewSet", "corpus_views", "object_views", "scene_views",
+           "sphere_viewpoints"]

@@ -1,0 +1,523 @@
+"""Partial views of object meshes, as a Kinect would see them, and their descriptors.
+
+Paper 1 (Fig. 2) makes training data from scanned meshes by rendering them
+from virtual sensors spread over a sphere. Here:
+
+* Viewpoints lie on the upper part of a sphere around the object's bounding
+  box centre (objects stand on a table and a robot looks down at them), at
+  elevations 15-70 degrees and 0.7-1.3 m away: a Kinect on a robot sees
+  tabletop objects from 0.5-1.5 m, and closer views would inflate the point
+  count and the detail far beyond what the robot gets. Directions follow a
+  Fibonacci spiral over the band (even coverage for any count, like PCL's
+  tessellated sphere) turned by a seeded random azimuth; distances are drawn
+  per view. The mesh's +z is up; meshes are used in their own frame.
+* ``mode="sphere"`` (training views): the mesh alone is rendered by the C++
+  z-buffer with Kinect noise (the model of :mod:`affordpcl.sim.noise`, drawn
+  by a counter-based generator in C++), and only its pixels are turned into
+  points, in one call that releases the GIL (``_core.render_object_view``).
+* ``mode="scene"`` (test views): the object stands on a table (a box), the
+  whole frame is rendered with noise, the table is removed by RANSAC and the
+  object found by Euclidean clustering (:func:`affordpcl.perception.segment_objects`),
+  as on the robot; the cluster that best overlaps the object's ground-truth
+  pixels is the view.
+
+Clouds are in each view's optical frame (sensor at the origin), which is what
+the descriptors expect for orienting normals. pybullet's TinyRenderer stays the
+renderer of robot scenes; tests/test_views.py checks that both renderers agree.
+"""
+from __future__ import annotations
+
+import numbers
+import warnings
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .. import _core, perception
+from ..sim import noise as kinect
+from ..sim import rasterizer
+from ..sim.camera import KinectCamera
+from .view_cache import ViewCache, content_key
+from .view_set import ViewSet
+
+__all__ = ["VIEW_CODE_VERSION", "ViewParams", "SceneView", "ViewSet", "sphere_viewpoints",
+           "view_poses", "object_views", "scene_views", "render_scene_view", "find_object",
+           "corpus_views"]
+
+#: Version of the view generation (viewpoints, rendering, noise, segmentation of
+#: scene views). Descriptor caches record it with perception.DESCRIPTOR_VERSION:
+#: bump it whenever a change alters the views made for the same parameters.
+VIEW_CODE_VERSION = 1
+
+_OBJECT_ID, _TABLE_ID = 1, 2
+#: Thickness of the table box in scene views, in metres.
+TABLE_THICKNESS = 0.03
+#: Voxel grid of the scene pipeline in scene views, metres: planes and clusters
+#: are found on 5 mm voxels (3-4x faster than full resolution, same clusters)
+#: and mapped back to the full-resolution points.
+SCENE_VOXEL_SIZE = 0.005
+_DESCRIPTOR_SIZES = {"relations": 144, "esf": 640}
+
+
+@dataclass(frozen=True)
+class ViewParams:
+    """How views of an object are made.
+
+    Parameters
+    ----------
+    n_views : int, default 15
+        Views per object (paper 1 tests on 10-20 views per object).
+    elevation : (float, float), default (15, 70) degrees in radians
+        Range of the camera's elevation above the horizontal plane through the
+        object's centre, radians; must lie in (-pi/2, pi/2).
+    distance : (float, float), default (0.7, 1.3)
+        Range of the camera's distance to the object's centre, metres.
+    noise : bool, default True
+        Kinect depth noise (:mod:`affordpcl.sim.noise` defaults).
+    width, height : int, default 640 and 480
+        Image size, pixels (58 x 45 degree field of view at any size).
+    descriptor : {"relations", "esf"}, default "relations"
+        Paper 1's 144-D relation histogram (:func:`~affordpcl.perception.describe`)
+        or PCL's 640-D ESF (:func:`~affordpcl.perception.esf_descriptor`).
+    min_points : int, default 50
+        Views with fewer object points are skipped.
+    table_size : (float, float), default (1.2, 0.8)
+        Table top in scene views, metres (x, y), centred under the object.
+    """
+
+    n_views: int = 15
+    elevation: tuple = (float(np.radians(15.0)), float(np.radians(70.0)))
+    distance: tuple = (0.7, 1.3)
+    noise: bool = True
+    width: int = 640
+    height: int = 480
+    descriptor: str = "relations"
+    min_points: int = 50
+    table_size: tuple = (1.2, 0.8)
+
+    def __post_init__(self):
+        _integer("n_views", self.n_views, 1, 100_000)
+        _integer("width", self.width, 16, 8192)
+        _integer("height", self.height, 16, 8192)
+        _integer("min_points", self.min_points, 3, 10**7)
+        low, high = _interval("elevation", self.elevation)
+        if not -np.pi / 2 < low <= high < np.pi / 2:
+            raise ValueError(f"elevation must satisfy -pi/2 < low <= high < pi/2 radians, "
+                             f"got {self.elevation}")
+        low, high = _interval("distance", self.distance)
+        if not 0.1 <= low <= high <= 20.0:
+            raise ValueError(f"distance must satisfy 0.1 <= low <= high <= 20 m, got {self.distance}")
+        width, depth = _pair("table_size", self.table_size)
+        if not (0 < width <= 20 and 0 < depth <= 20):
+            raise ValueError(f"table_size must be two sizes in (0, 20] m, got {self.table_size}")
+        if not isinstance(self.noise, bool):
+            raise ValueError(f"noise must be True or False, got {self.noise!r}")
+        if self.descriptor not in _DESCRIPTOR_SIZES:
+            raise ValueError(f"descriptor must be one of {sorted(_DESCRIPTOR_SIZES)}, "
+                             f"got {self.descriptor!r}")
+        # Tuples, so that equal parameters hash and serialise alike.
+        for name in ("elevation", "distance", "table_size"):
+            object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
+
+    @property
+    def descriptor_size(self) -> int:
+        """Length of one descriptor vector."""
+        return _DESCRIPTOR_SIZES[self.descriptor]
+
+    def camera(self) -> KinectCamera:
+        """The simulated Kinect of these views."""
+        return KinectCamera(width=self.width, height=self.height, noise=self.noise)
+
+    def to_dict(self) -> dict:
+        """JSON-ready parameters (cache keys, ViewSet metadata)."""
+        return asdict(self)
+
+
+def _integer(name, value, low, high):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or not low <= value <= high:
+        raise ValueError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+
+
+def _pair(name, value):
+    try:
+        first, second = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be two numbers, got {value!r}") from None
+    if not (np.isfinite(first) and np.isfinite(second)):
+        raise ValueError(f"{name} must be two finite numbers, got {value!r}")
+    return first, second
+
+
+def _interval(name, value):
+    low, high = _pair(name, value)
+    if low > high:
+        raise ValueError(f"{name} must be (low, high) with low <= high, got {value!r}")
+    return low, high
+
+
+def _seed(seed) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def sphere_viewpoints(n, *, seed=0, elevation=ViewParams.elevation,
+                      distance=ViewParams.distance) -> np.ndarray:
+    """Camera positions on the upper band of a sphere around an object.
+
+    Parameters
+    ----------
+    n : int
+        Number of viewpoints.
+    seed : int, default 0
+        Seeds the azimuth of the spiral and the distances.
+    elevation : (float, float), default (15, 70) degrees, in radians
+        Elevation range above the horizontal plane.
+    distance : (float, float), default (0.7, 1.3)
+        Distance range, metres; each view draws its distance uniformly.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 3), float64
+        Eye offsets from the object's centre, metres (z up). Directions are
+        spread evenly (equal areas) over the band along a Fibonacci spiral.
+    """
+    params = ViewParams(n_views=n, elevation=elevation, distance=distance)
+    rng = np.random.default_rng(_seed(seed))
+    low, high = np.sin(params.elevation[0]), np.sin(params.elevation[1])
+    heights = low + (high - low) * (np.arange(n) + 0.5) / n  # equal-area bands
+    golden_angle = np.pi * (3.0 - np.sqrt(5.0))
+    azimuths = rng.uniform(0, 2 * np.pi) + golden_angle * np.arange(n)
+    radii = np.sqrt(1.0 - heights**2)
+    directions = np.stack([radii * np.cos(azimuths), radii * np.sin(azimuths), heights], axis=1)
+    return directions * rng.uniform(*params.distance, size=(n, 1))
+
+
+def _mesh_arrays(mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Validated (vertices (V, 3) float64, faces (F, 3) int64) of a Mesh-like object."""
+    try:
+        vertices = np.asarray(mesh.vertices, dtype=np.float64)
+        faces = np.asarray(mesh.faces)
+    except (AttributeError, TypeError, ValueError) as error:
+        raise TypeError(f"mesh must have numeric vertices and faces: {error}") from None
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 3:
+        raise ValueError(f"mesh vertices must have shape (V, 3) with V >= 3, got {vertices.shape}")
+    if not np.isfinite(vertices).all():
+        raise ValueError("mesh vertices must be finite")
+    if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
+        raise ValueError(f"mesh faces must have shape (F, 3) with F >= 1, got {faces.shape}")
+    if not np.issubdtype(faces.dtype, np.integer):
+        raise TypeError(f"mesh faces must be integers, got dtype {faces.dtype}")
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise ValueError("mesh faces must index the vertices")
+    extent = vertices.max(axis=0) - vertices.min(axis=0)
+    if not extent.max() > 0:
+        raise ValueError("mesh has zero extent")
+    if extent.max() > 5.0:
+        raise ValueError(f"mesh extent {extent.max():.3g} is absurd for an object in metres")
+    return vertices, np.ascontiguousarray(faces, dtype=np.int64)
+
+
+def _centre(vertices: np.ndarray) -> np.ndarray:
+    return (vertices.max(axis=0) + vertices.min(axis=0)) / 2
+
+
+def view_poses(mesh, *, params: ViewParams = ViewParams(), seed=0) -> list[np.ndarray]:
+    """The camera poses of `object_views` and `scene_views`, in the mesh's frame.
+
+    Returns
+    -------
+    list of numpy.ndarray, shape (4, 4)
+        ``world_from_optical`` per view (world = the mesh's coordinates), each
+        looking at the centre of the mesh's bounding box, z up.
+    """
+    vertices, _ = _mesh_arrays(mesh)
+    target = _centre(vertices)
+    eyes = target + sphere_viewpoints(params.n_views, seed=_seed(seed), elevation=params.elevation,
+                                      distance=params.distance)
+    return [KinectCamera.look_at(eye, target) for eye in eyes]
+
+
+def _view_seeds(seed: int, n: int) -> np.ndarray:
+    """Noise seed of each view, independent of the viewpoint draws."""
+    return np.random.SeedSequence([seed, 0x5EED]).generate_state(n, dtype=np.uint64)
+
+
+def _pinhole(params: ViewParams):
+    """The core's camera: the intrinsics of the KinectCamera of these views."""
+    return rasterizer._pinhole(params.camera())
+
+
+def _noise(params: ViewParams):
+    """The C++ noise parameters: sim.noise's defaults, or None without noise."""
+    if not params.noise:
+        return None
+    noise = _core.KinectNoiseParams()
+    noise.sigma_base, noise.sigma_quad, noise.z_ref = kinect.SIGMA_BASE, kinect.SIGMA_QUAD, kinect.Z_REF
+    noise.lateral_px = kinect.LATERAL_PX
+    noise.min_depth, noise.max_depth = kinect.MIN_DEPTH, kinect.MAX_DEPTH
+    return noise
+
+
+def _optical(vertices: np.ndarray, faces: np.ndarray, pose: np.ndarray, mesh_id: int):
+    """A mesh moved from the world into the camera's optical frame: p_o = R^T (p_w - t)."""
+    optical = np.ascontiguousarray((vertices - pose[:3, 3]) @ pose[:3, :3], dtype=np.float32)
+    return optical, faces, mesh_id
+
+
+def object_views(mesh, *, params: ViewParams = ViewParams(), seed=0) -> list[np.ndarray]:
+    """Noisy partial clouds of a mesh seen from `view_poses` (sphere mode, training views).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Vertices (V, 3) in metres, z up, and faces (F, 3).
+    params : ViewParams
+    seed : int, default 0
+        Seeds the viewpoints and the noise: same seed, same clouds.
+
+    Returns
+    -------
+    list of numpy.ndarray, shape (N_i, 3), float32
+        One cloud per view, in that view's optical frame, metres; a view that
+        sees nothing of the object gives an empty (0, 3) array.
+    """
+    vertices, faces = _mesh_arrays(mesh)
+    seed = _seed(seed)
+    pinhole, noise = _pinhole(params), _noise(params)
+    views = []
+    for pose, view_seed in zip(view_poses(mesh, params=params, seed=seed),
+                               _view_seeds(seed, params.n_views)):
+        points, _ = _core.render_object_view(
+            pinhole, [_optical(vertices, faces, pose, _OBJECT_ID)], _OBJECT_ID, noise, int(view_seed))
+        views.append(points)
+    return views
+
+
+def _table(vertices: np.ndarray, size) -> tuple[np.ndarray, np.ndarray]:
+    """A box whose top touches the lowest vertex of the mesh, centred under it."""
+    (x, y, _), bottom = _centre(vertices), vertices[:, 2].min()
+    half_x, half_y = size[0] / 2, size[1] / 2
+    corners = np.array([[x + sx * half_x, y + sy * half_y, bottom - dz]
+                        for dz in (0.0, TABLE_THICKNESS) for sx in (-1, 1) for sy in (-1, 1)])
+    # Corner k = 4 * (bottom layer) + 2 * (x side) + (y side); two triangles per face.
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    faces = np.array([tri for a, b, c, d in quads for tri in ((a, b, c), (a, c, d))], dtype=np.int64)
+    # Wind every triangle counter-clockwise seen from outside: our z-buffer draws
+    # both sides, but pybullet's TinyRenderer culls back faces, and the same
+    # table must look the same to both renderers.
+    a, b, c = (corners[faces[:, k]] for k in range(3))
+    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), a + b + c - 3 * corners.mean(axis=0)) < 0
+    faces[inward] = faces[inward][:, ::-1]
+    return corners, faces
+
+
+@dataclass(frozen=True)
+class SceneView:
+    """One test view through the scene pipeline.
+
+    Attributes
+    ----------
+    points : numpy.ndarray, shape (N, 3), float32
+        The chosen cluster, optical frame, metres (empty if no cluster overlaps the object).
+    pixels : numpy.ndarray, shape (N,), int64
+        Flat pixel index of each point.
+    iou : float
+        Intersection over union of the cluster's pixels with the object's
+        ground-truth pixels (those whose noisy depth sample came from the object).
+    """
+
+    points: np.ndarray
+    pixels: np.ndarray
+    iou: float
+
+
+def render_scene_view(mesh, pose, *, params: ViewParams = ViewParams(), seed=0) -> SceneView:
+    """Render `mesh` standing on a table from `pose` and find it again by segmentation.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Metres, z up; the table top touches its lowest vertex.
+    pose : numpy.ndarray, shape (4, 4)
+        ``world_from_optical`` in the mesh's frame, e.g. from `view_poses`.
+    params : ViewParams
+    seed : int, default 0
+        Noise and RANSAC seed.
+    """
+    vertices, faces = _mesh_arrays(mesh)
+    pose = np.asarray(pose, dtype=np.float64)
+    if pose.shape != (4, 4) or not np.isfinite(pose).all():
+        raise ValueError("pose must be a finite 4 x 4 matrix")
+    table_vertices, table_faces = _table(vertices, params.table_size)
+    meshes = [_optical(vertices, faces, pose, _OBJECT_ID),
+              _optical(table_vertices, table_faces, pose, _TABLE_ID)]
+    cloud, depth, ids = _core.render_sensor_frame(_pinhole(params), meshes, _noise(params),
+                                                  _seed(seed))
+    truth = np.flatnonzero((ids.reshape(-1) == _OBJECT_ID) & np.isfinite(depth.reshape(-1)))
+    return find_object(cloud, truth, params=params, seed=seed)
+
+
+def find_object(cloud, truth, *, params: ViewParams = ViewParams(), seed=0) -> SceneView:
+    """The scene pipeline on a sensor frame: table removed, clusters, the one on the object.
+
+    Parameters
+    ----------
+    cloud : numpy.ndarray, shape (H, W, 3), float32
+        Organized cloud in the optical frame, NaN where there is no depth.
+    truth : numpy.ndarray of int
+        Ascending flat pixel indices of the object's ground-truth pixels.
+    params : ViewParams
+        ``min_points`` is the smallest cluster.
+    seed : int, default 0
+        RANSAC seed.
+    """
+    empty = SceneView(np.zeros((0, 3), np.float32), np.zeros(0, np.int64), 0.0)
+    if not np.isfinite(cloud).any():
+        return empty
+    segmentation = perception.segment_objects(
+        cloud, voxel_size=SCENE_VOXEL_SIZE, plane_method="ransac", max_planes=1,
+        cluster_method="euclidean",
+        min_cluster_size=params.min_points, describe=False, seed=_seed(seed) % 2**32)
+    best, best_iou = None, 0.0
+    for found in segmentation.objects:
+        overlap = np.intersect1d(found.indices, truth, assume_unique=True).size
+        iou = overlap / (found.indices.size + truth.size - overlap)
+        if iou > best_iou:
+            best, best_iou = found, iou
+    if best is None:
+        return empty
+    return SceneView(best.points, best.indices, float(best_iou))
+
+
+def scene_views(mesh, *, params: ViewParams = ViewParams(), seed=0) -> list[np.ndarray]:
+    """Test views through the whole scene pipeline, one per `view_poses` pose.
+
+    See `render_scene_view`. Returns the chosen cluster of each view, (N_i, 3)
+    float32 in its optical frame; (0, 3) when segmentation lost the object.
+    """
+    seed = _seed(seed)
+    return [render_scene_view(mesh, pose, params=params, seed=int(view_seed)).points
+            for pose, view_seed in zip(view_poses(mesh, params=params, seed=seed),
+                                       _view_seeds(seed, params.n_views))]
+
+
+def _descriptors(clouds, params: ViewParams, seed: int) -> tuple[np.ndarray, int]:
+    """Descriptors (k, D) of the clouds that have enough points, and the number skipped."""
+    rows = []
+    for cloud, view_seed in zip(clouds, _view_seeds(seed, len(clouds))):
+        if len(cloud) < params.min_points:
+            continue
+        try:
+            if params.descriptor == "esf":
+                rows.append(perception.esf_descriptor(cloud, seed=int(view_seed)))
+            else:
+                rows.append(perception.describe(cloud))
+        except ValueError:  # too few texlets / degenerate cloud: no descriptor
+            continue
+    X = np.asarray(rows, dtype=np.float32).reshape(len(rows), params.descriptor_size)
+    return X, len(clouds) - len(rows)
+
+
+def _object_seed(seed: int, object_id: str) -> int:
+    """A seed from (seed, object id): independent of the order and number of jobs."""
+    words = np.frombuffer(object_id.encode("utf-8"), dtype=np.uint8).astype(np.uint32)
+    return int(np.random.SeedSequence([seed, *words.tolist()]).generate_state(1, np.uint64)[0])
+
+
+def _object_descriptors(obj, params: ViewParams, mode: str, seed: int, cache: ViewCache | None):
+    """(descriptors, skipped views) of one corpus object, from the cache when valid."""
+    try:
+        mesh = obj.load_mesh()
+        vertices, faces = _mesh_arrays(mesh)
+    except (OSError, TypeError, ValueError) as error:
+        raise ValueError(f"{obj.id}: cannot make views: {error}") from error
+    key = content_key({
+        "view_code": VIEW_CODE_VERSION, "descriptor_version": perception.DESCRIPTOR_VERSION,
+        "params": params.to_dict(), "mode": mode, "seed": seed, "id": obj.id,
+        "category": obj.category, "affordances": np.asarray(obj.affordances).tolist(),
+    }, vertices, faces)
+    cached = None if cache is None else cache.load(key, params.descriptor_size)
+    if cached is not None:
+        return cached
+    object_seed = _object_seed(seed, obj.id)
+    make = object_views if mode == "sphere" else scene_views
+    X, skipped = _descriptors(make(mesh, params=params, seed=object_seed), params, object_seed)
+    if len(X) == 0:
+        raise ValueError(f"{obj.id}: none of its {params.n_views} {mode} views has enough points "
+                         "for a descriptor")
+    if cache is not None:
+        cache.store(key, X, skipped)
+    return X, skipped
+
+
+def corpus_views(corpus, *, params: ViewParams = ViewParams(), mode: str = "sphere", seed=0,
+                 n_jobs: int = 1, cache_dir=None, progress: bool = True) -> ViewSet:
+    """Descriptors of views of every object of a corpus.
+
+    Parameters
+    ----------
+    corpus : iterable of objects with ``id``, ``category``, ``affordances``
+        (0/1 vector over the 11 affordances) and ``load_mesh()``, e.g. a `Corpus`.
+    params : ViewParams
+    mode : {"sphere", "scene"}, default "sphere"
+        `object_views` (training) or `scene_views` (test, through segmentation).
+    seed : int, default 0
+        Each object's views are seeded from (seed, object id), so results do
+        not depend on `n_jobs` or on the order of the corpus.
+    n_jobs : int, default 1
+        Worker processes (joblib; -1: all cores).
+    cache_dir : path, None or False, default None
+        Descriptor cache; None: ``$AFFORDPCL_CACHE`` or ``~/.cache/affordpcl``;
+        False: no cache. One file per object, keyed by its content (id, labels,
+        mesh vertices and faces), the parameters, mode, seed and code versions.
+    progress : bool, default True
+        tqdm progress bar over objects.
+
+    Returns
+    -------
+    ViewSet
+        Views with too few points for a descriptor are skipped (a warning gives
+        how many).
+
+    Raises
+    ------
+    ValueError
+        For bad arguments, or naming the object that yields no view at all.
+    """
+    from joblib import Parallel, delayed
+    from tqdm.auto import tqdm
+
+    if not isinstance(params, ViewParams):
+        raise TypeError(f"params must be a ViewParams, got {type(params).__name__}")
+    if mode not in ("sphere", "scene"):
+        raise ValueError(f"mode must be 'sphere' or 'scene', got {mode!r}")
+    seed = _seed(seed)
+    if isinstance(n_jobs, bool) or not isinstance(n_jobs, numbers.Integral) or n_jobs == 0:
+        raise ValueError(f"n_jobs must be a non-zero integer, got {n_jobs!r}")
+    objects = list(corpus)
+    if not objects:
+        raise ValueError("the corpus has no objects")
+    ids = [obj.id for obj in objects]
+    if len(set(ids)) != len(ids):
+        raise ValueError("object ids must be unique")
+    cache = None if cache_dir is False else ViewCache(cache_dir)
+    jobs = (delayed(_object_descriptors)(obj, params, mode, seed, cache) for obj in objects)
+    results = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
+    blocks = list(tqdm(results, total=len(objects), desc=f"{mode} views", unit="object",
+                       disable=not progress))
+    skipped = sum(n for _, n in blocks)
+    total = len(objects) * params.n_views
+    if skipped:
+        warnings.warn(f"{skipped} of {total} views skipped: too few points for a descriptor",
+                      RuntimeWarning, stacklevel=2)
+    counts = [len(X) for X, _ in blocks]
+    return ViewSet(
+        X=np.concatenate([X for X, _ in blocks]),
+        Y=np.repeat(np.array([obj.affordances for obj in objects], dtype=np.uint8), counts, axis=0),
+        groups=np.repeat(np.array(ids, dtype=str), counts),
+        categories=np.repeat(np.array([obj.category for obj in objects], dtype=str), counts),
+        meta={"descriptor": params.descriptor, "params": params.to_dict(), "mode": mode,
+              "seed": seed, "view_code": VIEW_CODE_VERSION,
+              "descriptor_version": perception.DESCRIPTOR_VERSION, "skipped_views": skipped},
+    )
