@@ -13,10 +13,11 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
-from .affordances import encode_affordances
+from .affordances import AFFORDANCES, encode_affordances
 from .mesh import Mesh, read_mesh
 
 # A kitchen object between a grain of rice and a table is plausible; outside
@@ -26,20 +27,28 @@ MIN_SCALE_M, MAX_SCALE_M = 0.005, 2.0
 
 @dataclass(frozen=True)
 class CorpusObject:
+    """One labelled object; its mesh is read from `mesh_path` or made by `mesh_factory`.
+
+    `mesh_factory` (a callable returning a Mesh in metres) serves objects that
+    live in memory, such as the built-in procedural corpus; it wins over
+    `mesh_path`, which is then None or where the object came from.
+    """
+
     id: str
     category: str
     affordances: np.ndarray           # 0/1 over AFFORDANCES
-    mesh_path: str
+    mesh_path: str | None
     scale_m: float | None
     metric_scale: bool
     info: dict = field(default_factory=dict)
+    mesh_factory: Callable[[], Mesh] | None = field(default=None, compare=False, repr=False)
 
     def load_mesh(self) -> Mesh:
         """The mesh, rescaled so that its longest extent is scale_m when the scale is metric."""
-        mesh = read_mesh(self.mesh_path)
+        mesh = self.mesh_factory() if self.mesh_factory is not None else read_mesh(self.mesh_path)
         longest = float(mesh.extent.max())
         if longest <= 0:
-            raise ValueError(f"{self.id}: mesh '{self.mesh_path}' has zero extent")
+            raise ValueError(f"{self.id}: mesh '{self.mesh_path or 'generated'}' has zero extent")
         if self.metric_scale and self.scale_m is not None:
             mesh = mesh.scaled(self.scale_m / longest)
         return mesh
@@ -141,3 +150,44 @@ def _check_mesh(obj: CorpusObject) -> None:
     if obj.metric_scale and obj.scale_m is None and not MIN_SCALE_M <= longest <= MAX_SCALE_M:
         raise ValueError(f"{obj.id}: mesh extent {longest:.4g} is absurd in metres; give scale_m "
                          "or mark the entry \"metric_scale\": false")
+
+
+def write_corpus(corpus: Corpus, directory) -> str:
+    """Write `corpus` in the on-disk format (labels.json + one OBJ per object) under `directory`.
+
+    Each mesh goes to `<id>/mesh.obj` as `load_mesh` returns it, in metres,
+    with every coordinate written exactly (17 significant digits); `scale_m`
+    is its longest extent, so `load_corpus(directory)` gives back the same
+    objects, labels, info and vertices. The directory is created if missing;
+    a labels.json already in it is an error (nothing is overwritten).
+    Returns the directory.
+    """
+    root = os.fspath(directory)
+    labels_path = os.path.join(root, "labels.json")
+    if os.path.exists(labels_path):
+        raise FileExistsError(f"'{labels_path}' exists; write the corpus to an empty directory")
+    os.makedirs(root, exist_ok=True)
+    entries = {}
+    for obj in corpus:
+        if not obj.id or os.sep in obj.id or obj.id in (".", ".."):
+            raise ValueError(f"object id {obj.id!r} cannot name a directory")
+        mesh = obj.load_mesh()
+        relative = f"{obj.id}/mesh.obj"
+        os.makedirs(os.path.join(root, obj.id), exist_ok=True)
+        _write_obj(mesh, os.path.join(root, relative))
+        reserved = {"category", "mesh", "affordances", "scale_m", "metric_scale"} & set(obj.info)
+        if reserved:
+            raise ValueError(f"{obj.id}: info must not hold {sorted(reserved)}")
+        entries[obj.id] = {"category": obj.category, "mesh": relative,
+                           "affordances": [a for a, on in zip(AFFORDANCES, obj.affordances) if on],
+                           "scale_m": float(mesh.extent.max()), "metric_scale": obj.metric_scale,
+                           **obj.info}
+    with open(labels_path, "w", encoding="utf-8") as stream:
+        json.dump(entries, stream, indent=1)
+    return root
+
+
+def _write_obj(mesh: Mesh, path: str) -> None:
+    with open(path, "w", encoding="utf-8") as stream:
+        stream.write("".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in mesh.vertices.tolist()))
+        stream.write("".join(f"f {a} {b} {c}\n" for a, b, c in (mesh.faces + 1).tolist()))
