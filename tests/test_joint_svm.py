@@ -1,11 +1,12 @@
 """JointSVM (MMR): the dual it solves, what it learns, its confidences and its estimator API."""
 import numpy as np
 import pytest
+from scipy.optimize import minimize
 from sklearn.base import clone
-from sklearn.exceptions import NotFittedError
+from sklearn.exceptions import FitFailedWarning, NotFittedError
 from sklearn.model_selection import GridSearchCV, GroupKFold
 
-from affordpcl.learn import JointSVM, normalized_polynomial_kernel
+from affordpcl.learn import JointSVM, normalized_polynomial_kernel, select_model
 
 LABELS = np.array([[1, 1, 0, 0, 0], [0, 0, 1, 1, 0], [0, 1, 0, 1, 1]])
 
@@ -26,13 +27,12 @@ def _dual_objective(beta, Q):
     return beta.sum() - 0.5 * beta @ Q @ beta
 
 
-def _coordinate_ascent(Q, C, sweeps=3000):
-    """Reference solver of the MMR dual (ALGORITHMS.md 1.4 a)."""
-    beta = np.zeros(len(Q))
-    for _ in range(sweeps):
-        for i in range(len(Q)):
-            beta[i] = np.clip(beta[i] + (1 - Q[i] @ beta) / Q[i, i], 0, C)
-    return beta
+def _box_qp(Q, C):
+    """Reference solution of the MMR dual by a general bound-constrained optimiser."""
+    result = minimize(lambda b: 0.5 * b @ Q @ b - b.sum(), np.zeros(len(Q)),
+                      jac=lambda b: Q @ b - 1, bounds=[(0, C)] * len(Q), method="L-BFGS-B",
+                      options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 10000})
+    return result.x
 
 
 def test_one_class_solution_solves_the_mmr_dual():
@@ -40,7 +40,8 @@ def test_one_class_solution_solves_the_mmr_dual():
     model = JointSVM(nu=0.3, tol=1e-6).fit(X, Y)
     Xn = X / X.sum(axis=1, keepdims=True)
     signs = 2.0 * Y - 1
-    Q = normalized_polynomial_kernel(Xn, Xn, degree=3, coef0=1) * (signs @ signs.T / Y.shape[1])
+    Q = normalized_polynomial_kernel(Xn, Xn, degree=model.degree, coef0=model.coef0) * (
+        signs @ signs.T / Y.shape[1])
     beta = np.zeros(len(X))
     beta[model.support_] = model.dual_coef_
     assert np.all(beta >= -1e-9) and np.all(beta <= model.C_ + 1e-9)
@@ -49,7 +50,7 @@ def test_one_class_solution_solves_the_mmr_dual():
     assert free.any()
     assert np.abs(gradient[free]).max() < 1e-3          # KKT on free variables
     assert gradient[beta <= 1e-6].min() > -1e-3        # at the lower bound
-    reference = _coordinate_ascent(Q, model.C_)
+    reference = _box_qp(Q, model.C_)
     assert _dual_objective(beta, Q) == pytest.approx(_dual_objective(reference, Q), rel=1e-4)
 
 
@@ -135,6 +136,21 @@ def test_invalid_inputs():
     X, Y, _ = _data(n_per_class=5)
     with pytest.raises(ValueError, match="0 and 1"):
         JointSVM().fit(X, Y * 2)
+    with pytest.raises(ValueError, match="0 and 1"):
+        JointSVM().fit(X, Y - 0.5)
+    with pytest.raises(ValueError, match="2-D"):
+        JointSVM().fit(X, Y[:, 0])
+    for bad in (np.nan, np.inf):
+        broken = X.copy()
+        broken[3, 7] = bad
+        with pytest.raises(ValueError, match="NaN|infinity"):
+            JointSVM().fit(broken, Y)
+    broken_y = Y.astype(float)
+    broken_y[0, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        JointSVM().fit(X, broken_y)
+    with pytest.raises(ValueError, match="at least 2"):
+        JointSVM().fit(X[:1], Y[:1])
     with pytest.raises(ValueError, match="non-negative"):
         JointSVM().fit(-X, Y)
     with pytest.raises(ValueError, match="positive sum"):
@@ -148,3 +164,23 @@ def test_invalid_inputs():
         model.predict_confidence(X[:, :10])
     with pytest.raises(ValueError, match="threshold"):
         model.predict(X, threshold=2)
+
+
+@pytest.mark.filterwarnings("ignore:One or more of the test scores are non-finite")
+def test_select_model_in_parallel_with_progress_and_failing_points(capsys):
+    X, Y, groups = _data(n_per_class=12)
+    grid = {"degree": [1, 3], "nu": [0.2, 1.5]}     # nu = 1.5 is invalid: those fits fail
+    with pytest.warns(FitFailedWarning):
+        serial = select_model(X, Y, groups, param_grid=grid, n_splits=3, progress=True)
+    assert "/12 " in capsys.readouterr().err        # a bar over 4 points x 3 folds
+    scores = serial.cv_results_["mean_test_score"]
+    assert np.isnan(scores[np.array(serial.cv_results_["param_nu"]) == 1.5]).all()
+    assert serial.best_params_["nu"] == 0.2
+    with pytest.warns(FitFailedWarning):
+        parallel = select_model(X, Y, groups, param_grid=grid, n_splits=3, n_jobs=2,
+                                progress=False)
+    np.testing.assert_array_equal(parallel.cv_results_["mean_test_score"], scores)
+    with pytest.raises(ValueError, match="fits failed"):
+        select_model(X, Y, groups, param_grid={"nu": [1.5]}, n_splits=3, progress=False)
+    with pytest.raises(ValueError, match="one entry per sample"):
+        select_model(X, Y, groups[:-1])

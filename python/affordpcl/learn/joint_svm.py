@@ -15,6 +15,14 @@ Implements ALGORITHMS.md sections 1.3-1.6 (our notation):
   residual eta is turned into a probability by a logistic CDF; the output is
   s_t = p_t * u_t(y_inf), zero for affordances not inferred.
 
+Scale (benchmarks/README.md, "Learning": 20,000 views in under a minute on 2
+busy cores, peak memory 3.8 GB): Q is built block by block in one float64
+C-contiguous array (kernels.joint_gram), which is what OneClassSVM takes
+without a copy; Ky comes from the few distinct label vectors; Q is released
+before anything else is computed. LIBSVM's SMO then needs a few thousand
+iterations, each O(n). Predictions, including the in-sample ones the
+calibration needs, are kernels against the support vectors only, in row blocks.
+
 Each ambiguity of the paper is a constructor flag; the defaults are the
 documented choices (closeness confidences, scalar calibration, in-sample).
 """
@@ -24,9 +32,10 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.model_selection import GroupKFold, KFold
 from sklearn.svm import OneClassSVM
-from sklearn.utils.validation import check_is_fitted, validate_data
 
-from .kernels import normalized_polynomial_kernel
+from ._confidence_api import ConfidenceMixin
+from ._inputs import prediction_data, training_data
+from .kernels import joint_gram, kernel_blocks
 
 _CONFIDENCE_MODES = ("closeness", "one_sided", "literal")
 _CALIBRATIONS = ("scalar", "per_affordance")
@@ -35,13 +44,17 @@ _DECODINGS = ("candidates", "hypercube")
 _BIASES = ("none", "median")
 
 
-class JointSVM(BaseEstimator):
+class JointSVM(ConfidenceMixin, BaseEstimator):
     """Multi-label JointSVM (MMR) with per-label confidences (paper 1, section 3.2).
 
     Parameters
     ----------
-    degree, coef0 : float, default 3 and 1
-        Polynomial input kernel (<x, x'> + coef0)^degree, cosine-normalised.
+    degree, coef0 : float, default 3 and 0
+        Polynomial input kernel (<x, x'> + coef0)^degree, cosine-normalised. For
+        L1-normalised 144-bin histograms <x, x'> is about 0.01-0.02, so coef0 = 1
+        flattens the normalised kernel to 0.89-1.00 (1st-99th percentile on the
+        shared corpus' views) and the model predicts the majority label vector;
+        coef0 = 0 (the cosine to the power d) spreads it over 0.01-0.85.
     nu : float in (0, 1], default 0.2
         LIBSVM one-class nu; the MMR box bound is C = 1 / rho(nu) (large nu, small C).
     output_kernel : callable or None
@@ -58,12 +71,21 @@ class JointSVM(BaseEstimator):
     n_calibration_folds : int, default 5
     tol : float, default 1e-3; LIBSVM stopping tolerance.
     cache_size : float, default 500 (MB); LIBSVM kernel cache.
+    shrinking : bool, default True; LIBSVM's shrinking heuristic.
+
+    Attributes
+    ----------
+    support_ : (n_sv,) indices of the support vectors; dual_coef_ their b.
+    C_ : float, the MMR box bound 1 / rho that nu gave.
+    candidates_ : (n_candidates, T) the distinct training label vectors, sorted.
+    gamma_, mu_ : (T,) calibration of eq. 3; bias_ : (T,) added to raw.
+    n_iter_ : int, LIBSVM iterations.
     """
 
-    def __init__(self, degree=3.0, coef0=1.0, nu=0.2, output_kernel=None, decoding="candidates",
+    def __init__(self, degree=3.0, coef0=0.0, nu=0.2, output_kernel=None, decoding="candidates",
                  bias="none", confidence_mode="closeness", mu_logistic=0.5, sigma=0.1,
                  calibration="scalar", calibration_source="in_sample", n_calibration_folds=5,
-                 tol=1e-3, cache_size=500):
+                 tol=1e-3, cache_size=500, shrinking=True):
         self.degree = degree
         self.coef0 = coef0
         self.nu = nu
@@ -78,6 +100,7 @@ class JointSVM(BaseEstimator):
         self.n_calibration_folds = n_calibration_folds
         self.tol = tol
         self.cache_size = cache_size
+        self.shrinking = shrinking
 
     # ------------------------------------------------------------------ checks
 
@@ -101,19 +124,6 @@ class JointSVM(BaseEstimator):
         if int(self.n_calibration_folds) < 2:
             raise ValueError("n_calibration_folds must be >= 2")
 
-    @staticmethod
-    def _prepare_inputs(X: np.ndarray) -> np.ndarray:
-        """L1-normalise each histogram (ALGORITHMS.md 1.7)."""
-        if np.any(X < 0):
-            raise ValueError("X must be non-negative histograms")
-        sums = X.sum(axis=1, keepdims=True)
-        if np.any(sums <= 0):
-            raise ValueError("every row of X needs a positive sum (an empty histogram has no shape)")
-        return X / sums
-
-    def _kernel(self, A, B):
-        return normalized_polynomial_kernel(A, B, degree=self.degree, coef0=self.coef0)
-
     def _output_gram(self, Y1: np.ndarray, Y2: np.ndarray) -> np.ndarray:
         """Output kernel on {-1, +1} label matrices."""
         if self.output_kernel is None:
@@ -132,63 +142,81 @@ class JointSVM(BaseEstimator):
         groups : optional object ids, used by calibration_source="out_of_fold".
         """
         self._check_params()
-        X, Y = validate_data(self, X, Y, multi_output=True, dtype=np.float64,
-                             y_numeric=True, reset=True)
-        if Y.ndim != 2:
-            raise ValueError("Y must be a 2-D binary label matrix (n_samples, n_labels)")
-        if not np.isin(Y, (0, 1)).all():
-            raise ValueError("Y must hold only 0 and 1")
-        if len(X) < 2:
-            raise ValueError("JointSVM needs at least 2 training samples")
-        self._fit_model(self._prepare_inputs(X), Y.astype(np.int8))
-        self._fit_calibration(X, Y.astype(np.int8), groups)
+        X, Y = training_data(self, X, Y)
+        if self.calibration_source == "in_sample":
+            raw, inferred = self._fit_model(X, Y, in_sample=True)
+        else:
+            self._fit_model(X, Y, in_sample=False)
+            raw, inferred = self._out_of_fold(X, Y, groups)
+        self._fit_calibration(raw, inferred)
         return self
 
-    def _fit_model(self, X: np.ndarray, Y: np.ndarray) -> None:
-        signs = 2.0 * Y - 1.0
-        Q = self._kernel(X, X) * self._output_gram(signs, signs)
+    def _fit_model(self, X: np.ndarray, Y: np.ndarray, *, in_sample: bool):
+        """Solve the MMR dual on L1-normalised X; return the in-sample (raw, inferred)
+        when asked or when the median bias needs them (computed once for both)."""
+        self.candidates_, codes = np.unique(Y, axis=0, return_inverse=True)
+        candidate_signs = 2.0 * self.candidates_ - 1.0
+        Q = joint_gram(X, codes.reshape(-1), self._output_gram(candidate_signs, candidate_signs),
+                       degree=self.degree, coef0=self.coef0)
         solver = OneClassSVM(kernel="precomputed", nu=self.nu, tol=self.tol,
-                             cache_size=self.cache_size).fit(Q)
+                             cache_size=self.cache_size, shrinking=self.shrinking).fit(Q)
+        del Q  # 3.2 GB at 20,000 views: gone before the predictions below
         rho = float(solver.offset_[0])
-        if not rho > 0:  # cannot happen for a PSD Q and nu > 0 (ALGORITHMS.md 1.4)
-            raise RuntimeError(f"one-class solver returned rho = {rho}; Q is not PSD")
+        if not rho > 0:
+            # The origin lies in the convex hull of the joint features psi(y) x phi(x) (e.g.
+            # equal descriptors with opposite labels): the nu-solution is the C = inf one.
+            raise ValueError(f"JointSVM: the one-class solver returned rho = {rho:.3g} <= 0 at "
+                             f"nu={self.nu}: the training views' joint features are not "
+                             "separable from the origin (near-identical descriptors with "
+                             "conflicting label vectors?), so the MMR bound C = 1/rho is "
+                             "infinite; raise nu or the kernel degree")
         support = solver.support_
         self.support_ = support
         self.dual_coef_ = solver.dual_coef_[0] / rho   # b = alpha / rho on the support
         self.C_ = 1.0 / rho
+        self.n_iter_ = int(solver.n_iter_)
         self.support_inputs_ = X[support]
-        self.support_signs_ = signs[support]
-        self.candidates_ = np.unique(Y, axis=0)        # sorted distinct label vectors
+        self.support_signs_ = 2.0 * Y[support] - 1.0
         self.n_labels_ = Y.shape[1]
         self.bias_ = np.zeros(self.n_labels_)
+        if self.bias == "none" and not in_sample:
+            return None
+        raw, kernel_scores = self._raw_and_scores(X)
         if self.bias == "median":
-            psi = signs / np.sqrt(self.n_labels_)
-            self.bias_ = np.median(psi - self._raw(X), axis=0)
+            psi = (2.0 * Y - 1.0) / np.sqrt(self.n_labels_)
+            self.bias_ = np.median(psi - raw, axis=0)
+            raw += self.bias_
+        return raw, self._decode(raw, kernel_scores)
 
-    def _raw(self, X: np.ndarray) -> np.ndarray:
-        """Raw predictions (P1 eq. 1), (n, T), on L1-normalised inputs."""
+    def _raw_and_scores(self, X: np.ndarray):
+        """raw(x) (P1 eq. 1, (n, T), with bias_) and, for a user output kernel, the joint
+        scores f(x, y) of the candidates ((n, n_candidates); None for the linear kernel,
+        whose scores follow from raw). Kernels against the support vectors, in row blocks."""
         weights = self.dual_coef_[:, None] * self.support_signs_ / np.sqrt(self.n_labels_)
-        return self._kernel(X, self.support_inputs_) @ weights + self.bias_
+        raw = np.empty((len(X), self.n_labels_))
+        joint = None
+        if self.output_kernel is not None:
+            candidate_weights = self.dual_coef_[:, None] * self._output_gram(
+                self.support_signs_, 2.0 * self.candidates_ - 1.0)
+            joint = np.empty((len(X), len(self.candidates_)))
+        for rows, block in kernel_blocks(X, self.support_inputs_, degree=self.degree,
+                                         coef0=self.coef0):
+            raw[rows] = block @ weights
+            if joint is not None:
+                joint[rows] = block @ candidate_weights
+        raw += self.bias_
+        return raw, joint
 
-    def _infer(self, X: np.ndarray, raw: np.ndarray) -> np.ndarray:
+    def _decode(self, raw: np.ndarray, joint_scores) -> np.ndarray:
         """Inferred 0/1 label vectors (P1 eq. 2)."""
         if self.decoding == "hypercube":
             return (raw > 0).astype(np.int8)
-        if self.output_kernel is None:
-            scores = raw @ (2.0 * self.candidates_ - 1.0).T
-        else:
-            scores = (self._kernel(X, self.support_inputs_) * self.dual_coef_) @ \
-                self._output_gram(self.support_signs_, 2.0 * self.candidates_ - 1.0)
-        return self.candidates_[np.argmax(scores, axis=1)]  # ties: first candidate
+        if joint_scores is None:
+            joint_scores = raw @ (2.0 * self.candidates_ - 1.0).T
+        return self.candidates_[np.argmax(joint_scores, axis=1)]  # ties: first candidate
 
-    def _fit_calibration(self, X_raw: np.ndarray, Y: np.ndarray, groups) -> None:
+    def _fit_calibration(self, raw: np.ndarray, inferred: np.ndarray) -> None:
         """gamma, mu of P1 eq. 3 (least squares) from in-sample or out-of-fold predictions."""
-        X = self._prepare_inputs(X_raw)
-        if self.calibration_source == "in_sample":
-            raw = self._raw(X)
-            inferred = self._infer(X, raw)
-        else:
-            raw, inferred = self._out_of_fold(X_raw, Y, groups)
         if self.calibration == "scalar":
             gamma, mu = _least_squares(raw.ravel(), inferred.ravel())
             self.gamma_ = np.full(self.n_labels_, gamma)
@@ -198,73 +226,51 @@ class JointSVM(BaseEstimator):
             self.gamma_ = np.array([g for g, _ in fits])
             self.mu_ = np.array([m for _, m in fits])
 
-    def _out_of_fold(self, X_raw, Y, groups):
+    def _out_of_fold(self, X, Y, groups):
+        """(raw, inferred) of each sample from a model fitted without its fold."""
         folds = int(self.n_calibration_folds)
         if groups is not None:
             groups = np.asarray(groups)
-            if len(groups) != len(X_raw):
+            if len(groups) != len(X):
                 raise ValueError("groups must have one entry per sample")
             folds = min(folds, len(np.unique(groups)))
             if folds < 2:
                 raise ValueError("out_of_fold calibration needs at least 2 groups")
-            splits = GroupKFold(n_splits=folds).split(X_raw, Y, groups)
+            splits = GroupKFold(n_splits=folds).split(X, Y, groups)
         else:
-            splits = KFold(n_splits=min(folds, len(X_raw)), shuffle=False).split(X_raw)
+            splits = KFold(n_splits=min(folds, len(X)), shuffle=False).split(X)
         raw = np.zeros(Y.shape)
         inferred = np.zeros(Y.shape, dtype=np.int8)
-        params = {**self.get_params(), "calibration_source": "in_sample"}
         for train, test in splits:
-            model = JointSVM(**params)
-            model._fit_model(self._prepare_inputs(X_raw[train]), Y[train])
-            X_test = self._prepare_inputs(X_raw[test])
-            raw[test] = model._raw(X_test)
-            inferred[test] = model._infer(X_test, raw[test])
+            model = JointSVM(**self.get_params())
+            model._fit_model(X[train], Y[train], in_sample=False)
+            raw[test], joint = model._raw_and_scores(X[test])
+            inferred[test] = model._decode(raw[test], joint)
+        # This model's own fit (on all samples) stays; only its calibration is out of fold.
         return raw, inferred
 
     # ------------------------------------------------------------------ predict
 
-    def _validated(self, X) -> np.ndarray:
-        check_is_fitted(self, "dual_coef_")
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        return self._prepare_inputs(X)
+    def _predict_parts(self, X) -> tuple[np.ndarray, np.ndarray]:
+        X = prediction_data(self, X, "dual_coef_")
+        raw, joint = self._raw_and_scores(X)
+        return raw, self._decode(raw, joint)
 
     def decision_function(self, X) -> np.ndarray:
         """Raw predictions raw(x) (P1 eq. 1), shape (n, T)."""
-        return self._raw(self._validated(X))
+        return self._predict_parts(X)[0]
 
     def predict_inferred(self, X) -> np.ndarray:
         """Inferred label vectors y_inf(x) in {0, 1} (P1 eq. 2), shape (n, T)."""
-        X = self._validated(X)
-        return self._infer(X, self._raw(X))
+        return self._predict_parts(X)[1]
 
     def predict_confidence(self, X) -> np.ndarray:
         """Per-affordance scores s_t = p_t * u_t(y_inf) in [0, 1] (P1 eq. 6), shape (n, T)."""
-        X = self._validated(X)
-        raw = self._raw(X)
-        inferred = self._infer(X, raw)
+        raw, inferred = self._predict_parts(X)
         eta = inferred - self.gamma_ * raw - self.mu_
         z = {"closeness": np.abs(eta), "one_sided": eta, "literal": -eta}[self.confidence_mode]
         p = 1.0 / (1.0 + np.exp(np.clip((z - self.mu_logistic) / self.sigma, -700, 700)))
         return p * inferred
-
-    def predict(self, X, threshold: float = 0.5) -> np.ndarray:
-        """Affordances whose score reaches `threshold`, as a 0/1 matrix (n, T)."""
-        if not 0 <= threshold <= 1:
-            raise ValueError(f"threshold must be in [0, 1], got {threshold!r}")
-        scores = self.predict_confidence(X)
-        return ((scores >= threshold) & (scores > 0)).astype(np.int8)
-
-    def score(self, X, Y) -> float:
-        """Mean similarity S (P1 eq. 7, false-discovery reading) of the confidences against Y."""
-        from ..evaluate.similarity import similarity
-
-        return float(similarity(Y, self.predict_confidence(X)).mean())
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        tags.target_tags.required = True
-        return tags
 
 
 def _least_squares(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:

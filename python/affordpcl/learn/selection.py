@@ -1,29 +1,75 @@
-"""Hyper-parameter selection for the JointSVM by cross-validation grouped by object."""
+"""Hyper-parameter selection for the JointSVM by cross-validation grouped by object.
+
+Parallel fits run in threads, not processes: LIBSVM and BLAS release the GIL,
+so threads use the cores as well, while sharing the training data instead of
+copying it into every worker, and a tqdm bar can count finished fits directly
+(a score call ticks it; processes could not). The final refit is not counted.
+"""
 from __future__ import annotations
 
 import numpy as np
-from sklearn.model_selection import GridSearchCV, GroupKFold
+from joblib import parallel_config
+from sklearn.model_selection import GridSearchCV, GroupKFold, ParameterGrid
+from tqdm.auto import tqdm
 
 from .joint_svm import JointSVM
 
-#: The grid of ALGORITHMS.md 1.7 without its optional half steps.
-DEFAULT_GRID = {"degree": [1, 2, 3, 4, 5], "coef0": [0.0, 0.5, 1.0],
+#: ALGORITHMS.md 1.7 proposes degree 1-5 and coef0 in {0, 0.5, 1}. On L1-normalised
+#: histograms <x, x'> is ~0.01, so coef0 >= 0.5 flattens the normalised kernel (the model
+#: then predicts the commonest label vector: built-in views, 5000 training views, held-out
+#: objects: S 0.57 at degree 5, coef0 0.5), while higher degrees of the cosine keep
+#: improving it (coef0 0: S 0.70, 0.80, 0.83, 0.84 at degree 3, 10, 20, 40; per-affordance
+#: AUC 0.70 -> 0.91). Hence higher degrees and coef0 near the scale of <x, x'>: 70 points.
+DEFAULT_GRID = {"degree": [1, 2, 3, 5, 10, 20, 40], "coef0": [0.0, 0.01],
                 "nu": [0.05, 0.1, 0.2, 0.4, 0.8]}
 
 
+class _CountingScorer:
+    """The estimator's own score (mean similarity S), ticking a progress bar."""
+
+    def __init__(self, bar):
+        self.bar = bar
+
+    def __call__(self, estimator, X, Y):
+        value = estimator.score(X, Y)
+        self.bar.update(1)
+        return value
+
+
 def select_model(X, Y, groups, *, param_grid=None, n_splits: int = 5, n_jobs: int = 1,
-                 base: JointSVM | None = None) -> GridSearchCV:
-    """Grid search over JointSVM parameters, folds split by object (no object is in
+                 base=None, progress: bool = True) -> GridSearchCV:
+    """Grid search over estimator parameters, folds split by object (no object is in
     both a training and a validation fold), criterion the mean similarity S.
 
+    Parameters
+    ----------
+    X, Y, groups : descriptors (n, d), 0/1 labels (n, T), object id of each view (n,).
+    param_grid : dict or list of dicts, default DEFAULT_GRID (70 points).
+    n_splits : int, default 5; GroupKFold folds (fewer when there are fewer objects).
+    n_jobs : int, default 1; fits in parallel threads (-1: all cores). Each fit holds its
+        own n_train x n_train matrix Q (8 n_train^2 bytes).
+    base : estimator, default JointSVM(); any estimator of this package (baselines too).
+    progress : bool, default True; tqdm bar over the fits.
+
     Returns the fitted GridSearchCV: `best_estimator_` is refitted on all data.
+    A grid point whose fit fails gets score NaN (with scikit-learn's FitFailedWarning)
+    and ranks last; if every fit fails, scikit-learn raises a ValueError with the errors.
     """
     groups = np.asarray(groups)
+    if groups.shape != (len(X),):
+        raise ValueError(f"groups must have one entry per sample, got shape {groups.shape} for "
+                         f"{len(X)} samples")
     distinct = len(np.unique(groups))
     if distinct < 2:
         raise ValueError("model selection needs samples of at least 2 objects (groups)")
-    search = GridSearchCV(base if base is not None else JointSVM(),
-                          DEFAULT_GRID if param_grid is None else param_grid,
-                          cv=GroupKFold(n_splits=min(n_splits, distinct)), n_jobs=n_jobs,
-                          error_score="raise")
-    return search.fit(X, Y, groups=groups)
+    grid = DEFAULT_GRID if param_grid is None else param_grid
+    folds = min(n_splits, distinct)
+    with tqdm(total=len(ParameterGrid(grid)) * folds, desc="model selection", unit="fit",
+              disable=not progress, leave=False) as bar:
+        search = GridSearchCV(base if base is not None else JointSVM(), grid,
+                              scoring=_CountingScorer(bar), cv=GroupKFold(n_splits=folds),
+                              n_jobs=n_jobs, error_score=np.nan)
+        with parallel_config(backend="threading"):
+            search.fit(X, Y, groups=groups)
+        bar.update(bar.total - bar.n)   # failed fits are never scored: count them at the end
+    return search
