@@ -1,0 +1,117 @@
+"""The BGe score (Gaussian networks) as a pgmpy structure score.
+
+pgmpy 1.1.2 has no BGe (PGMPY.md 3.2), the score P2 uses for its Gaussian
+network (ALGORITHMS.md 3.3): the marginal likelihood of the data under a
+normal-Wishart prior, which is score-equivalent (Markov-equivalent DAGs score
+the same). We follow the corrected form of Kuipers, Moffa & Heckerman (2014).
+
+For a variable subset Y, ``|Y| = l``, of the n variables, with N rows::
+
+    log p(D_Y) = (l/2) log(a_mu / (N + a_mu)) - (N l / 2) log(pi)
+                 + log G_l((N + a_w - n + l) / 2) - log G_l((a_w - n + l) / 2)
+                 + ((a_w - n + l) / 2) log det T_YY - ((N + a_w - n + l) / 2) log det R_YY
+
+with ``T = t I``, ``t = a_mu (a_w - n - 1) / (a_mu + 1)`` and
+``R = T + S_N + (N a_mu / (N + a_mu)) (nu - xbar)(nu - xbar)^T`` (S_N the
+centred scatter matrix). The local score is
+``BGe(X | Pa) = log p(D_{Pa + X}) - log p(D_Pa)``, ``log p(D_{}) = 0``.
+
+Design decisions
+----------------
+* Columns are standardised first (zero mean, unit sd), because ``T = t I``
+  is not scale-invariant; the default prior mean ``nu`` is then 0, the
+  sample mean, as in bnlearn.
+* ``R`` and the constant terms are computed once; a local score is two
+  log-determinants of small sub-matrices (Cholesky), so a structure search
+  with BGe costs far less than with pgmpy's GLM-based ``bic-g``.
+* Only the set of parents matters, so log p(D_Y) is cached on the sorted
+  subset: ordered parent tuples that pgmpy caches separately share it.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from pgmpy.structure_score import BaseStructureScore
+from scipy.special import multigammaln
+
+
+class BGe(BaseStructureScore):
+    """Bayesian Gaussian equivalent score (normal-Wishart marginal likelihood).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        Continuous (float) columns only.
+    alpha_mu : float, default 1
+        Prior precision multiplier of the mean (imaginary sample size for nu).
+    alpha_w : float, optional
+        Wishart degrees of freedom, > n + 1. Default n + 2 (bnlearn's).
+    nu : array-like, optional
+        Prior mean of the *standardised* variables. Default: zeros (the
+        sample mean).
+    standardize : bool, default True
+        Standardise the columns before scoring (recommended; see the module
+        docstring).
+
+    Use an instance as ``scoring_method`` of pgmpy's ``HillClimbSearch`` or
+    ``GES``.
+    """
+
+    _tags = {
+        "name": "bge",
+        "supported_datatype": "continuous",
+        "default_for": None,
+        "is_parameteric": False,
+    }
+
+    def __init__(self, data, alpha_mu: float = 1.0, alpha_w: float | None = None, nu=None,
+                 standardize: bool = True, state_names=None):
+        super().__init__(data, state_names=state_names)
+        x = self.data.to_numpy(dtype=np.float64)
+        if not np.isfinite(x).all():
+            raise ValueError("BGe: the data must be finite floats")
+        n_rows, n_vars = x.shape
+        if n_rows < 2:
+            raise ValueError("BGe needs at least 2 rows")
+        if standardize:
+            sd = x.std(axis=0)
+            if np.any(sd == 0):
+                raise ValueError("BGe: constant column(s) "
+                                 f"{[c for c, s in zip(self.variables, sd) if s == 0]}")
+            x = (x - x.mean(axis=0)) / sd
+        alpha_w = n_vars + 2.0 if alpha_w is None else float(alpha_w)
+        if alpha_mu <= 0 or alpha_w <= n_vars + 1:
+            raise ValueError(f"BGe: need alpha_mu > 0 and alpha_w > n + 1 = {n_vars + 1}")
+        nu = np.zeros(n_vars) if nu is None else np.asarray(nu, dtype=np.float64).reshape(n_vars)
+        self.alpha_mu, self.alpha_w, self.nu = float(alpha_mu), alpha_w, nu
+        self.x_ = x
+        mean = x.mean(axis=0)
+        centred = x - mean
+        self.t_ = alpha_mu * (alpha_w - n_vars - 1) / (alpha_mu + 1)
+        shift = (nu - mean)[:, None]
+        self.R_ = (self.t_ * np.eye(n_vars) + centred.T @ centred
+                   + (n_rows * alpha_mu / (n_rows + alpha_mu)) * (shift @ shift.T))
+        self.n_rows_, self.n_vars_ = n_rows, n_vars
+        self.index_ = {name: k for k, name in enumerate(self.variables)}
+        self._cached_log_marginal = lru_cache(maxsize=None)(self._log_marginal)
+
+    def log_marginal(self, columns) -> float:
+        """log p(D_Y) for the variable subset `columns` (names)."""
+        return self._cached_log_marginal(tuple(sorted(self.index_[c] for c in columns)))
+
+    def _log_marginal(self, subset: tuple) -> float:
+        l = len(subset)
+        if l == 0:
+            return 0.0
+        n_rows, n_vars, a_mu, a_w = self.n_rows_, self.n_vars_, self.alpha_mu, self.alpha_w
+        dof = a_w - n_vars + l
+        r_yy = self.R_[np.ix_(subset, subset)]
+        log_det_r = 2.0 * np.log(np.diag(np.linalg.cholesky(r_yy))).sum()
+        log_det_t = l * np.log(self.t_)
+        return float(0.5 * l * np.log(a_mu / (n_rows + a_mu)) - 0.5 * n_rows * l * np.log(np.pi)
+                     + multigammaln(0.5 * (n_rows + dof), l) - multigammaln(0.5 * dof, l)
+                     + 0.5 * dof * log_det_t - 0.5 * (n_rows + dof) * log_det_r)
+
+    def _local_score(self, variable, parents) -> float:
+        return self.log_marginal((*parents, variable)) - self.log_marginal(parents)

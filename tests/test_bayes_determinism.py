@@ -1,0 +1,34 @@
+"""Structure learning gives the same graph in separate processes when PYTHONHASHSEED is fixed.
+
+pgmpy breaks ties between equally scored moves through Python set order
+(PGMPY.md 3.4 item 3); the data are the known discrete network's samples.
+"""
+import json
+import os
+import subprocess
+import sys
+
+SCRIPT = """
+import json, sys, warnings
+warnings.simplefilter("ignore")
+sys.path.insert(0, {tests!r})
+from bayes_networks import discrete_sample
+from affordpcl.bayes import learn_structure
+s = learn_structure(discrete_sample(1000, seed=2), score="aic", restarts=3)   # no tiers: ties likely
+print(json.dumps(s.edges))
+"""
+
+
+def _learn_in_subprocess(hash_seed: str):
+    here = os.path.dirname(os.path.abspath(__file__))
+    env = dict(os.environ, PYTHONHASHSEED=hash_seed,
+               PYTHONPATH=os.pathsep.join([os.path.join(os.path.dirname(here), "python"),
+                                           os.environ.get("PYTHONPATH", "")]))
+    out = subprocess.run([sys.executable, "-c", SCRIPT.format(tests=here)], env=env, check=True,
+                         capture_output=True, text=True, timeout=120)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_learning_is_deterministic_across_processes_with_a_fixed_hash_seed():
+    first, second = _learn_in_subprocess("0"), _learn_in_subprocess("0")
+    assert first == second and len(first) > 5
