@@ -11,10 +11,12 @@ import argparse
 import sys
 
 from .. import __version__
-from . import demo, segment
+from . import demo, evaluate, predict, segment, train
+from . import learn_bn
+from . import explore
 
 # The order of `affordpcl --help`.
-VERBS = (demo, segment)
+VERBS = (demo, segment, train, predict, evaluate, learn_bn, explore)
 
 
 def build_parser() -> argparse.ArgumentParser:

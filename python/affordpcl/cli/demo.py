@@ -7,6 +7,8 @@ import numpy as np
 
 from ._common import add_common, add_pipeline, object_rows, pipeline_kwargs, print_table, \
     segmentation_json, write_json
+from ._learning import add_jobs
+from .predict import affordance_text, object_predictions, prediction_json
 
 
 def add_parser(verbs) -> None:
@@ -16,7 +18,58 @@ def add_parser(verbs) -> None:
     add_common(demo)
     add_pipeline(demo)
     demo.add_argument("--png", default="affordpcl-demo.png", help="figure path (default %(default)s)")
+    demo.add_argument("--cache-dir", default=None, metavar="DIR",
+                      help="where the built-in model is cached (default $AFFORDPCL_CACHE or "
+                           "~/.cache/affordpcl)")
+    add_jobs(demo)
     demo.set_defaults(run=run)
+
+
+#: The pybullet_data object of the built-in corpus that each scene object is (its labels).
+_CORPUS_TWIN = {"mug": "pybullet_mug", "duck": "pybullet_duck", "teddy": "pybullet_teddy",
+                "ball": "pybullet_soccerball", "lego": "pybullet_lego", "box": "pybullet_cube",
+                "small_cube": "pybullet_cube"}
+
+
+def _predict_affordances(args, segmentation, matches, names) -> tuple[list, dict]:
+    """Print each segment's affordances by the built-in model (trained on first use), against
+    the labels of the object it is; returns (scores per segment, S per segment)."""
+    from ..corpus import AFFORDANCES
+    from ..corpus.procedural import pybullet_objects
+    from ..evaluate import similarity
+    from ..models import builtin_model
+
+    start = time.perf_counter()
+    # One built-in model whatever the scene's seed: the scene changes, the knowledge does not.
+    model, extra = builtin_model(cache_dir=args.cache_dir, n_jobs=args.jobs,
+                                 progress=not args.no_progress)
+    how = f"loaded from {extra['path']}" if extra["cached"] else \
+        f"trained on {extra['training']['n_views']} views of {extra['training']['n_objects']} " \
+        f"built-in objects in {time.perf_counter() - start:.0f} s, cached in {extra['path']}"
+    print(f"affordances by the JointSVM of the built-in corpus ({how}):")
+    scores = object_predictions(model, segmentation)
+    labels = {o.id: o.affordances for o in pybullet_objects.objects()}
+    truth_of = {m.predicted_id: names.get(m.truth_id, str(m.truth_id)) for m in matches
+                if m.iou >= 0.5}
+    rows, s_of = [], {}
+    for k, row in enumerate(scores):
+        name = truth_of.get(k)
+        truth = labels.get(_CORPUS_TWIN.get(name))
+        if truth is None or row is None:
+            rows.append([str(k), name or "-", "-", affordance_text(row, 0.0), ""])
+            continue
+        s_of[k] = float(similarity(truth[None], row[None])[0])
+        wrong = [a for a, v, t in zip(AFFORDANCES, row, truth) if v > 0 and not t]
+        missed = [a for a, v, t in zip(AFFORDANCES, row, truth) if t and v == 0]
+        rows.append([str(k), name, f"{s_of[k]:+.2f}", affordance_text(row, 0.0),
+                     "wrong: " * bool(wrong) + " ".join(wrong)
+                     + "; " * bool(wrong and missed) + "missed: " * bool(missed) + " ".join(missed)])
+    print_table(["#", "object", "S", "affordances (confidence)", "against its labels"], rows)
+    if s_of:
+        print(f"mean similarity S over the {len(s_of)} recognised objects: "
+              f"{np.mean(list(s_of.values())):+.2f} (the mug and the toys are in the built-in "
+              f"corpus: this shows the pipeline, the evaluation is `affordpcl evaluate`)")
+    return scores, s_of
 
 
 def run(args) -> int:
@@ -51,10 +104,14 @@ def run(args) -> int:
     plot_segmentation(args.png, predicted, shape=frame.points.shape[:2], rgb=frame.colors,
                       truth=np.where(truth >= 0, truth, -2))
     print(f"wrote {args.png}")
+    scores, s_of = _predict_affordances(args, segmentation, matches, names)
     if args.json:
         payload = segmentation_json(segmentation)
         payload["truth"] = {"ari": ari, "matches": [
             {"object": names.get(m.truth_id, m.truth_id), "segment": m.predicted_id, "iou": m.iou}
             for m in matches]}
+        payload["affordances"] = prediction_json(segmentation, scores)
+        for entry in payload["affordances"]:
+            entry["similarity"] = s_of.get(entry["index"])
         write_json(args.json, payload)
     return 0

@@ -1,0 +1,81 @@
+"""Options and steps shared by the learning verbs (train, evaluate, demo): corpora and views."""
+from __future__ import annotations
+
+import os
+
+from ..models import BUILTIN
+
+
+def add_jobs(parser) -> None:
+    parser.add_argument("-j", "--jobs", type=int, default=1, metavar="N",
+                        help="parallel jobs (joblib; -1: all cores; default 1)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+
+
+def add_views(parser) -> None:
+    parser.add_argument("--views-per-object", type=int, default=15, metavar="N",
+                        help="rendered views per object (default %(default)s)")
+    parser.add_argument("--descriptor", choices=("relations", "esf"), default="relations",
+                        help="shape descriptor: the texlet relation histogram (default) or "
+                             "PCL's ESF")
+    parser.add_argument("--objects-per-family", type=int, default=None, metavar="N",
+                        help="size of the built-in corpus: objects per family (default: the "
+                             "built-in corpus's own)")
+    parser.add_argument("--cache-dir", default=None, metavar="DIR",
+                        help="descriptor and model cache (default $AFFORDPCL_CACHE or "
+                             "~/.cache/affordpcl)")
+
+
+def add_hyper_parameters(parser) -> None:
+    parser.add_argument("--degree", type=float, help="JointSVM polynomial kernel degree (give "
+                                                     "--degree, --coef0 and --nu together; "
+                                                     "default: see the verb's description)")
+    parser.add_argument("--coef0", type=float, help="JointSVM polynomial kernel offset")
+    parser.add_argument("--nu", type=float, help="JointSVM one-class nu in (0, 1] "
+                                                 "(regularisation)")
+
+
+def hyper_parameters(args) -> dict:
+    """{degree, coef0, nu} given on the command line, or {} when none is given."""
+    given = {k: getattr(args, k) for k in ("degree", "coef0", "nu") if getattr(args, k) is not None}
+    if given and len(given) < 3:
+        raise ValueError("give all of --degree, --coef0 and --nu, or none")
+    return given
+
+
+def check_positive(args, *names) -> None:
+    for name in names:
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise ValueError(f"--{name.replace('_', '-')} must be >= 1, got {value}")
+
+
+def load_corpora(specs, args) -> dict:
+    """{scenario name: Corpus} of corpus directories or `builtin`, names made unique."""
+    from ..corpus import load_corpus
+
+    corpora = {}
+    for spec in specs:
+        if spec == BUILTIN:
+            from ..corpus import builtin_corpus
+
+            kwargs = {} if args.objects_per_family is None else \
+                {"objects_per_family": args.objects_per_family}
+            corpus, name = builtin_corpus(seed=args.seed, **kwargs), BUILTIN
+        else:
+            corpus = load_corpus(spec)
+            name = os.path.basename(os.path.normpath(spec)) or spec
+        unique, k = name, 2
+        while unique in corpora:
+            unique, k = f"{name}-{k}", k + 1
+        corpora[unique] = corpus
+    return corpora
+
+
+def corpus_views(corpus, args, *, mode: str):
+    """The views of one corpus with the command's view options ("sphere" or "scene" mode)."""
+    from ..corpus.views import ViewParams, corpus_views as render
+
+    params = ViewParams(n_views=args.views_per_object, descriptor=args.descriptor)
+    return render(corpus, params=params, mode=mode, seed=args.seed, n_jobs=args.jobs,
+                  cache_dir=args.cache_dir, progress=not args.no_progress)

@@ -1,0 +1,118 @@
+"""`affordpcl evaluate`: paper 1's evaluation (Tables 2-4, Fig. 3) on objects never trained on."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..models import BUILTIN_PARAMS
+from ._common import add_common, write_json
+from ._learning import add_hyper_parameters, add_jobs, add_views, check_positive, corpus_views, \
+    hyper_parameters, load_corpora
+
+ESTIMATORS = ("jointsvm", "svc", "knn", "forest")
+_BUILTIN = ", ".join(f"{k} {v:g}" for k, v in BUILTIN_PARAMS.items())
+
+
+def add_parser(verbs) -> None:
+    evaluate = verbs.add_parser(
+        "evaluate", help="similarity tables and ROC/AUC on objects never trained on",
+        description="Train on balanced draws from the training corpora (each separately and, with "
+                    "several, merged), predict the test corpus's objects seen on a table through "
+                    "the whole scene pipeline, and print paper 1's tables. Without --test-corpus: "
+                    "leave-one-object-out on the training corpora. JointSVM hyper-parameters "
+                    f"default to the built-in model's ({_BUILTIN}).")
+    evaluate.add_argument("--train-corpus", nargs="+", action="extend", default=None,
+                          metavar="DIR",
+                          help="training corpora (directories or 'builtin'; default builtin)")
+    evaluate.add_argument("--test-corpus", metavar="DIR", help="test corpus directory")
+    evaluate.add_argument("--runs", type=int, default=20,
+                          help="balanced training draws (default %(default)s)")
+    evaluate.add_argument("--per-affordance", type=int, default=50, metavar="N",
+                          help="views drawn per affordance in each run (default %(default)s)")
+    evaluate.add_argument("--negative-rate", choices=("fdr", "fallout"), default="fdr",
+                          help="S's negative rate: false-discovery (default, reproduces paper 1's "
+                               "tables) or fall-out (the paper's words)")
+    evaluate.add_argument("--test-leave-one-out", action="store_true",
+                          help="also the scenario trained on the test corpus itself, leaving each "
+                               "object out (paper 1's 'Kitchen set' column)")
+    evaluate.add_argument("--estimator", choices=ESTIMATORS, default="jointsvm",
+                          help="learner (default jointsvm; the others are baselines)")
+    evaluate.add_argument("--min-confidence", type=float, default=None, metavar="P",
+                          help="scores below P count as not predicted (default 0 for jointsvm, "
+                               "which predicts zeros itself; 0.5 for the baselines, whose "
+                               "probabilities are never 0)")
+    evaluate.add_argument("--plots", metavar="DIR", help="write ROC and confusion PNGs into DIR")
+    add_hyper_parameters(evaluate)
+    add_views(evaluate)
+    add_jobs(evaluate)
+    add_common(evaluate)
+    evaluate.set_defaults(run=run)
+
+
+def make_estimator(name: str, seed: int, params: dict):
+    """The learner called `name`, unfitted (baselines from affordpcl.learn.baselines).
+
+    params : JointSVM hyper-parameters; {} gives the built-in model's (selected by grouped
+        cross-validation on the built-in corpus), because JointSVM's own defaults predict
+        the commonest label set for almost every object of our corpora.
+    """
+    from ..learn import JointSVM
+    from ..learn.baselines import KNeighborsBaseline, PolySVCBaseline, RandomForestBaseline
+
+    if params and name != "jointsvm":
+        raise ValueError("--degree, --coef0 and --nu are JointSVM parameters")
+    return {"jointsvm": lambda: JointSVM(**(params or BUILTIN_PARAMS)), "svc": PolySVCBaseline,
+            "knn": KNeighborsBaseline,
+            "forest": lambda: RandomForestBaseline(random_state=seed)}[name]()
+
+
+def primary_scenario(results: dict, train_names: list) -> str:
+    """The scenario trained on all training corpora: the merged one when there are several."""
+    merged = "+".join(train_names)
+    return merged if merged in results else train_names[-1]
+
+
+def run(args) -> int:
+    from ..evaluate import compare_training_sets
+    from ..evaluate.tables import all_tables
+    from ..models import BUILTIN
+
+    check_positive(args, "runs", "per_affordance", "views_per_object", "objects_per_family")
+    if args.min_confidence is not None and not 0 <= args.min_confidence < 1:
+        raise ValueError(f"--min-confidence must be in [0, 1), got {args.min_confidence}")
+    if args.test_leave_one_out and not args.test_corpus:
+        raise ValueError("--test-leave-one-out needs --test-corpus")
+    estimator = make_estimator(args.estimator, args.seed, hyper_parameters(args))
+    min_confidence = args.min_confidence if args.min_confidence is not None else \
+        0.0 if args.estimator == "jointsvm" else 0.5
+    train_corpora = load_corpora(args.train_corpus or [BUILTIN], args)
+    test_corpus = load_corpora([args.test_corpus], args) if args.test_corpus else {}
+    train = {name: corpus_views(c, args, mode="sphere") for name, c in train_corpora.items()}
+    test = corpus_views(next(iter(test_corpus.values())), args, mode="scene") \
+        if test_corpus else None
+    results = compare_training_sets(
+        train, test, test_leave_one_out=args.test_leave_one_out,
+        estimator=estimator, min_confidence=min_confidence, runs=args.runs,
+        per_affordance=args.per_affordance, seed=args.seed, negative_rate=args.negative_rate,
+        n_jobs=args.jobs, progress=not args.no_progress)
+    print(all_tables(results))
+    primary = primary_scenario(results, list(train_corpora))
+    best = results[primary]
+    categories = best.category_similarity
+    print(f"{primary}: mean object similarity {best.mean_similarity:.3f} (mean over "
+          f"{len(categories)} categories {np.mean(list(categories.values())):.3f}), ROC AUC "
+          f"{best.roc.auc_mean:.3f} +- {best.roc.auc_sd:.3f} (pooled), "
+          f"{best.affordance_auc_mean:.3f} (mean per affordance)")
+    if args.plots:
+        from ..evaluate.plots import write_plots
+
+        paths = write_plots(args.plots, results)
+        print(f"wrote {len(paths)} figures into {args.plots}")
+    if args.json:
+        payload = {**best.to_json(), "primary": primary,
+                   "train_corpora": list(train_corpora), "test_corpus": args.test_corpus,
+                   "estimator": args.estimator, "min_confidence": min_confidence,
+                   "descriptor": args.descriptor,
+                   "views_per_object": args.views_per_object,
+                   "scenarios": {n: r.to_json() for n, r in results.items()}}
+        write_json(args.json, payload)
+    return 0

@@ -1,0 +1,269 @@
+"""The learning verbs: train -> predict round trip, evaluate's JSON and figures, bad input."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from affordpcl import Cloud, save_cloud
+from affordpcl.cli import main
+from affordpcl.corpus import AFFORDANCES
+
+PICK = ["pick_null", "pick_place_null", "place_null", "drop_null"]
+# Three families far apart in shape: closed boxes, open cups and long thin blades.
+FAMILIES = {"box": PICK, "cup": ["pour_into", "drop_into", "stir_null", *PICK],
+            "blade": ["cut_with", "stir_with", *PICK]}
+
+
+def _box(sx, sy, sz):
+    corners = np.array([[x, y, z] for x in (0, sx) for y in (0, sy) for z in (0, sz)])
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    return corners, [(a, b, c) for a, b, c, d in quads] + [(a, c, d) for a, b, c, d in quads]
+
+
+def _cup(radius, height, n=24):
+    """An open cylinder with a bottom: a cup without its handle."""
+    angles = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    ring = np.c_[radius * np.cos(angles), radius * np.sin(angles)]
+    vertices = np.vstack([np.c_[ring, np.zeros(n)], np.c_[ring, np.full(n, height)], [[0, 0, 0]]])
+    faces = []
+    for k in range(n):
+        j = (k + 1) % n
+        faces += [(k, j, n + j), (k, n + j, n + k), (2 * n, j, k)]
+    return vertices, faces
+
+
+def _write_obj(path, vertices, faces):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = [f"v {x:.5f} {y:.5f} {z:.5f}" for x, y, z in vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in faces]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def write_tiny_corpus(root, sizes=(1.0, 1.3)):
+    """Two objects per family, their proportions scaled by `sizes`."""
+    labels = {}
+    for k, s in enumerate(sizes):
+        meshes = {"box": _box(0.10 * s, 0.07, 0.06), "cup": _cup(0.04 * s, 0.09),
+                  "blade": _box(0.22 * s, 0.025, 0.012)}
+        for family, (vertices, faces) in meshes.items():
+            object_id = f"{family}_{k}"
+            _write_obj(root / object_id / "model.obj", vertices, faces)
+            labels[object_id] = {"category": family, "affordances": FAMILIES[family]}
+    (root / "labels.json").write_text(json.dumps(labels))
+    return root
+
+
+def _run(*args, cache):
+    return subprocess.run([sys.executable, "-m", "affordpcl.cli", *args], capture_output=True,
+                          text=True, timeout=600,
+                          env={**os.environ, "AFFORDPCL_CACHE": str(cache)})
+
+
+@pytest.fixture(scope="module")
+def corpora(tmp_path_factory):
+    base = tmp_path_factory.mktemp("corpora")
+    return write_tiny_corpus(base / "train"), write_tiny_corpus(base / "test", sizes=(1.15,)), \
+        base / "cache"
+
+
+@pytest.fixture(scope="module")
+def model_file(corpora):
+    train, _, cache = corpora
+    out = train.parent / "model.npz"
+    # Hyper-parameters that a leave-one-object-out run on this corpus found to separate it.
+    code = main(["train", "--corpus", str(train), "--out", str(out), "--views-per-object", "6",
+                 "--degree", "5", "--coef0", "0", "--nu", "0.1", "--cache-dir", str(cache),
+                 "--no-progress"])
+    assert code == 0
+    return out
+
+
+def test_train_then_predict_round_trip(model_file, corpora, tmp_path, capsys):
+    from affordpcl.cli.predict import object_predictions
+    from affordpcl.learn import load_model
+    from affordpcl.perception import segment_objects
+    from affordpcl.sim import synthetic_scene
+
+    scene = synthetic_scene("tabletop")
+    cloud = tmp_path / "scene.pcd"
+    save_cloud(cloud, Cloud(scene.points, scene.colors))
+    out = tmp_path / "predicted.json"
+    assert main(["predict", str(model_file), str(cloud), "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    payload = json.loads(out.read_text())
+    assert len(payload["objects"]) == len(scene.object_labels)
+    # The CLI's confidences are the saved model's on the segmented objects' descriptors.
+    model, extra = load_model(model_file)
+    assert extra["corpora"] == ["train"] and extra["training"]["params"]["degree"] == 5
+    expected = object_predictions(model, segment_objects(scene.points, scene.colors))
+    for obj, scores in zip(payload["objects"], expected):
+        assert obj["confidence"] is not None
+        np.testing.assert_allclose([obj["confidence"][a] for a in AFFORDANCES], scores)
+        assert all(0 <= v <= 1 for v in obj["confidence"].values())
+    assert "affordances (confidence)" in printed
+
+
+def test_predict_finds_the_affordances_of_unseen_objects_on_a_table(model_file, corpora,
+                                                                    tmp_path):
+    """Each test object (new proportions) seen on a table through the scene pipeline gets
+    exactly its family's affordances."""
+    from affordpcl.corpus import load_corpus
+    from affordpcl.corpus.views import ViewParams, render_scene_view, view_poses
+
+    for obj in load_corpus(corpora[1]):
+        mesh = obj.load_mesh()
+        pose = view_poses(mesh, params=ViewParams(n_views=3), seed=1)[1]
+        cloud = tmp_path / f"{obj.id}.npy"
+        np.save(cloud, render_scene_view(mesh, pose, seed=1).points)
+        out = tmp_path / f"{obj.id}.json"
+        assert main(["predict", str(model_file), str(cloud), "--json", str(out)]) == 0
+        (found,) = json.loads(out.read_text())["objects"]
+        assert set(found["affordances"]) == set(FAMILIES[obj.category]), obj.id
+        assert found["affordances"] == [a for a, s in found["confidence"].items() if s > 0]
+
+
+def test_train_selects_hyper_parameters_by_grouped_cv(corpora, tmp_path):
+    train, _, cache = corpora
+    out, js = tmp_path / "selected.npz", tmp_path / "train.json"
+    assert main(["train", "--corpus", str(train), "--out", str(out), "--views-per-object", "3",
+                 "--cache-dir", str(cache), "--no-progress", "--json", str(js)]) == 0
+    info = json.loads(js.read_text())["training"]
+    assert set(info["selection"]["params"]) == {"degree", "coef0", "nu"}
+    assert -1 <= info["selection"]["cv_similarity"] <= 1
+
+
+def test_evaluate_writes_the_schema_and_the_figures(corpora, tmp_path, capsys):
+    train, test, cache = corpora
+    js, plots = tmp_path / "eval.json", tmp_path / "plots"
+    assert main(["evaluate", "--train-corpus", str(train), "--test-corpus", str(test),
+                 "--runs", "2", "--views-per-object", "3", "--per-affordance", "5",
+                 "--json", str(js), "--plots", str(plots), "--cache-dir", str(cache),
+                 "--no-progress"]) == 0
+    payload = json.loads(js.read_text())
+    assert set(payload) >= {"objects", "affordances", "mean_similarity", "auc", "scenarios"}
+    assert set(payload["objects"]) == {"box_0", "cup_0", "blade_0"}
+    for entry in payload["objects"].values():
+        assert -1 <= entry["similarity"] <= 1 and set(entry["confidence"]) == set(AFFORDANCES)
+    assert set(payload["affordances"]) == set(AFFORDANCES)
+    # No test object can pour from or be cut: those AUCs are undefined, not invented.
+    assert payload["affordances"]["pour_from"]["auc"] is None
+    assert 0 <= payload["auc"]["mean"] <= 1 and payload["auc"]["sd"] >= 0
+    pngs = sorted(p.name for p in plots.iterdir())
+    assert pngs == ["train_confusion.png", "train_roc.png", "train_roc_per_affordance.png"]
+    assert all((plots / p).stat().st_size > 5000 for p in pngs)
+    assert "object-wise similarity" in capsys.readouterr().out
+
+
+def test_evaluate_without_test_corpus_leaves_one_object_out(corpora, tmp_path):
+    train, _, cache = corpora
+    js = tmp_path / "loo.json"
+    assert main(["evaluate", "--train-corpus", str(train), "--runs", "1", "--views-per-object",
+                 "3", "--per-affordance", "5", "--json", str(js), "--cache-dir", str(cache),
+                 "--no-progress"]) == 0
+    payload = json.loads(js.read_text())
+    assert payload["protocol"] == "leave_one_object_out"
+    assert len(payload["objects"]) == 6
+
+
+def test_missing_corpus_directory_exits_2(tmp_path):
+    result = _run("train", "--corpus", str(tmp_path / "nowhere"), "--out", str(tmp_path / "m.npz"),
+                  cache=tmp_path)
+    assert result.returncode == 2
+    assert "no such corpus directory" in result.stderr and "Traceback" not in result.stderr
+    result = _run("evaluate", "--train-corpus", str(tmp_path / "nowhere"), cache=tmp_path)
+    assert result.returncode == 2 and "nowhere" in result.stderr
+
+
+def _rewrite_metadata(source, target, **changes):
+    with np.load(source, allow_pickle=False) as archive:
+        arrays = {k: archive[k] for k in archive.files}
+    metadata = json.loads(str(arrays["metadata"]))
+    metadata.update(changes)
+    arrays["metadata"] = np.array(json.dumps(metadata))
+    np.savez(target, **arrays)
+
+
+@pytest.mark.parametrize("changes, message", [({"format_version": 99}, "format version"),
+                                              ({"descriptor_version": 0}, "descriptor version")])
+def test_model_of_another_version_exits_2(model_file, tmp_path, changes, message):
+    stale = tmp_path / "stale.npz"
+    _rewrite_metadata(model_file, stale, **changes)
+    cloud = tmp_path / "c.npy"
+    np.save(cloud, np.random.default_rng(0).uniform(size=(500, 3)).astype(np.float32))
+    result = _run("predict", str(stale), str(cloud), cache=tmp_path)
+    assert result.returncode == 2
+    # One error line (pybullet may print its build banner above it when a verb imports it).
+    errors = [line for line in result.stderr.splitlines() if "error" in line]
+    assert len(errors) == 1 and errors[0].startswith("affordpcl predict: error:")
+    assert message in errors[0] and "retrain" in errors[0] and "Traceback" not in result.stderr
+
+
+def test_bad_arguments_exit_2(model_file, tmp_path):
+    result = _run("predict", str(model_file), str(tmp_path / "none.pcd"), "--threshold", "1.5",
+                  cache=tmp_path)
+    assert result.returncode == 2 and "--threshold" in result.stderr
+    result = _run("evaluate", "--runs", "0", cache=tmp_path)
+    assert result.returncode == 2 and "--runs" in result.stderr
+
+
+def test_cached_model_is_trained_once_and_keyed_by_its_recipe(corpora, tmp_path):
+    from affordpcl.corpus import load_corpus
+    from affordpcl.corpus.views import ViewParams
+    from affordpcl.models import cached_model
+
+    corpus, views = load_corpus(corpora[0]), ViewParams(n_views=3)
+    args = dict(name="tiny", view_params=views, cache_dir=tmp_path, progress=False)
+    first, extra = cached_model(corpus, params={"degree": 2.0}, **args)
+    again, extra_again = cached_model(corpus, params={"degree": 2.0}, **args)
+    assert not extra["cached"] and extra_again["cached"] and extra["path"] == extra_again["path"]
+    X = np.random.default_rng(0).uniform(size=(5, 144))
+    np.testing.assert_array_equal(first.predict_confidence(X), again.predict_confidence(X))
+    other, extra_other = cached_model(corpus, params={"degree": 3.0}, **args)
+    assert not extra_other["cached"] and extra_other["path"] != extra["path"]
+    # A damaged cache file is not an error: the model is trained again.
+    with open(extra["path"], "wb") as stream:
+        stream.write(b"not a model")
+    _, repaired = cached_model(corpus, params={"degree": 2.0}, **args)
+    assert not repaired["cached"]
+
+
+def test_demo_prints_each_objects_affordances(model_file, tmp_path, monkeypatch, capsys):
+    """The demo's affordance part, with the tiny model standing in for the built-in one
+    (training that takes a minute; `make demo` does it once and caches it)."""
+    from affordpcl import models
+    from affordpcl.learn import load_model
+
+    model, extra = load_model(model_file)
+    monkeypatch.setattr(models, "builtin_model",
+                        lambda **_: (model, {**extra, "cached": True, "path": str(model_file)}))
+    js = tmp_path / "demo.json"
+    assert main(["demo", "--png", str(tmp_path / "demo.png"), "--json", str(js)]) == 0
+    printed = capsys.readouterr().out
+    assert "7/7 objects found" in printed and "affordances (confidence)" in printed
+    entries = json.loads(js.read_text())["affordances"]
+    judged = [e for e in entries if e["similarity"] is not None]
+    assert len(judged) == 7                       # every scene object matched to its labels
+    assert all(-1 <= e["similarity"] <= 1 for e in judged)
+    assert "mean similarity S over the 7 recognised objects" in printed
+
+
+def test_an_esf_model_predicts_from_esf_descriptors(corpora, tmp_path):
+    from affordpcl.corpus import load_corpus
+    from affordpcl.corpus.views import ViewParams, render_scene_view, view_poses
+
+    train, test, cache = corpora
+    model = tmp_path / "esf.npz"
+    assert main(["train", "--corpus", str(train), "--out", str(model), "--descriptor", "esf",
+                 "--views-per-object", "3", "--degree", "2", "--coef0", "1", "--nu", "0.2",
+                 "--cache-dir", str(cache), "--no-progress"]) == 0
+    mesh = load_corpus(test).objects["cup_0"].load_mesh()
+    cloud = tmp_path / "cup.npy"
+    np.save(cloud, render_scene_view(mesh, view_poses(mesh, params=ViewParams(n_views=2))[0])
+            .points)
+    out = tmp_path / "esf.json"
+    assert main(["predict", str(model), str(cloud), "--json", str(out)]) == 0
+    found = json.loads(out.read_text())["objects"][0]      # the largest segment
+    assert found["confidence"] is not None and max(found["confidence"].values()) > 0
