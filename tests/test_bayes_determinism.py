@@ -20,10 +20,14 @@ print(json.dumps(s.edges))
 
 
 def _learn_in_subprocess(hash_seed: str):
+    import affordpcl
+
     here = os.path.dirname(os.path.abspath(__file__))
+    # The child imports the same affordpcl as this process: the installed one under
+    # `make test`, the source tree in a development run.
+    package_root = os.path.dirname(os.path.dirname(os.path.abspath(affordpcl.__file__)))
     env = dict(os.environ, PYTHONHASHSEED=hash_seed,
-               PYTHONPATH=os.pathsep.join([os.path.join(os.path.dirname(here), "python"),
-                                           os.environ.get("PYTHONPATH", "")]))
+               PYTHONPATH=os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")]))
     out = subprocess.run([sys.executable, "-c", SCRIPT.format(tests=here)], env=env, check=True,
                          capture_output=True, text=True, timeout=120)
     return json.loads(out.stdout.strip().splitlines()[-1])

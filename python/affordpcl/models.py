@@ -34,8 +34,6 @@ BUILTIN_OBJECTS_PER_FAMILY = 6
 BUILTIN_VIEWS_PER_OBJECT = 10
 #: Chosen by `select_model` (DEFAULT_GRID, 5 object-grouped folds, mean S 0.73) on the
 #: built-in corpus with 6 objects per family and 10 views each; never on a test corpus.
-#: JointSVM's own defaults (degree 3, coef0 1) predict the commonest label set for
-#: almost everything there.
 BUILTIN_PARAMS = {"degree": 5.0, "coef0": 0.0, "nu": 0.2}
 
 

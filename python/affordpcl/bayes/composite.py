@@ -36,6 +36,8 @@ from .table import CONTINUOUS, DISCRETE, prepare
 OBJECT_STATES = ("blockLoad", "cart", "cartFrame", "none", "wheel")
 ACTION_STATES = ("noAction", "poke")
 OBJECT_VARIABLES = ("objectBottom", "objectTop")
+#: the variables of P2 Figs. 4-5
+VARIABLES = ("action", *OBJECT_VARIABLES, "distance")
 #: what P2 Figs. 5 and 4 show: the parents of distance, per experiment
 EXPECTED_PARENTS = {"acquisition": {"action", "objectBottom", "objectTop"},
                     "maintenance": {"action", "objectBottom"},
@@ -141,7 +143,7 @@ def composite_report(log: pd.DataFrame, score: str = "aic-cg", method: str = "hc
 
 
 def is_composite_log(columns) -> bool:
-    return {"action", *OBJECT_VARIABLES, "distance"} <= set(columns)
+    return set(VARIABLES) <= set(columns)
 
 
 def declared_states(log: pd.DataFrame, columns) -> dict:

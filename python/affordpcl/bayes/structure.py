@@ -203,6 +203,9 @@ def _repair(dag: nx.DiGraph, forbidden: set) -> nx.DiGraph:
     return dag
 
 
+# pgmpy's conditional-Gaussian log-likelihood takes log(0) = -inf for a discrete state that a
+# candidate parent set makes impossible: a legitimate "reject this move", not an error to print.
+@np.errstate(divide="ignore")
 def learn_structure(frame: pd.DataFrame, score: str = "bic", method: str = "hc", tiers=None,
                     forbidden=(), restarts: int = 10, seed: int = 0, tabu_length: int = 100,
                     max_indegree: int | None = None, epsilon: float = 1e-4) -> Structure:

@@ -52,8 +52,7 @@ def make_estimator(name: str, seed: int, params: dict):
     """The learner called `name`, unfitted (baselines from affordpcl.learn.baselines).
 
     params : JointSVM hyper-parameters; {} gives the built-in model's (selected by grouped
-        cross-validation on the built-in corpus), because JointSVM's own defaults predict
-        the commonest label set for almost every object of our corpora.
+        cross-validation on the built-in corpus).
     """
     from ..learn import JointSVM
     from ..learn.baselines import KNeighborsBaseline, PolySVCBaseline, RandomForestBaseline
@@ -71,6 +70,21 @@ def primary_scenario(results: dict, train_names: list) -> str:
     return merged if merged in results else train_names[-1]
 
 
+def _without_test_objects(train_corpora: dict, test_corpora) -> dict:
+    """The training corpora without any object that is also a test object (same mesh)."""
+    from ..corpus.overlap import drop_shared_objects
+
+    kept = {}
+    for name, corpus in train_corpora.items():
+        kept[name], dropped = drop_shared_objects(corpus, test_corpora)
+        if dropped:
+            print(f"{name}: left out {len(dropped)} objects that are also test objects "
+                  f"({', '.join(dropped)})")
+        if not kept[name].objects:
+            raise ValueError(f"every object of training corpus '{name}' is a test object")
+    return kept
+
+
 def run(args) -> int:
     from ..evaluate import compare_training_sets
     from ..evaluate.tables import all_tables
@@ -86,6 +100,8 @@ def run(args) -> int:
         0.0 if args.estimator == "jointsvm" else 0.5
     train_corpora = load_corpora(args.train_corpus or [BUILTIN], args)
     test_corpus = load_corpora([args.test_corpus], args) if args.test_corpus else {}
+    if test_corpus:
+        train_corpora = _without_test_objects(train_corpora, test_corpus.values())
     train = {name: corpus_views(c, args, mode="sphere") for name, c in train_corpora.items()}
     test = corpus_views(next(iter(test_corpus.values())), args, mode="scene") \
         if test_corpus else None

@@ -9,7 +9,8 @@ with missing values (parameters an action does not take) are left out. When a
 interaction log (it has an ``action`` column and effect columns) the default
 tiers put object features and actions before effects and forbid object <->
 action edges; ``--tiers none`` turns that off. A composite-object log
-(``action``, ``objectBottom``, ``objectTop``, ``distance``) also gets P2's
+(``action``, ``objectBottom``, ``objectTop``, ``distance``) learns those four
+variables of P2 Figs. 4-5 unless --columns says otherwise, and also gets P2's
 table of predicted against observed poke distances.
 """
 from __future__ import annotations
@@ -74,12 +75,21 @@ def _typed_evidence(evidence, network, discretizer):
 
 
 def _select_columns(frame, args) -> list:
+    from ..bayes import composite
+
     if args.columns:
         wanted = [c.strip() for c in args.columns.split(",") if c.strip()]
         unknown = [c for c in wanted if c not in frame.columns]
         if unknown:
             raise ValueError(f"unknown column(s) {unknown}; the table has {list(frame.columns)}")
         return wanted
+    if composite.is_composite_log(frame.columns):
+        # Every other column (force, hue, ...) would be a parent candidate of distance; at
+        # P2's 50 interactions per object their regressions overfit and the composite query
+        # marginalises over them, so a composite log learns P2's variables unless told.
+        print(f"composite-object log: learning P2's variables {', '.join(composite.VARIABLES)} "
+              "(--columns to choose others)")
+        return list(composite.VARIABLES)
     kept = [c for c in frame.columns if c not in BOOKKEEPING and not c.startswith("true_")]
     incomplete = [c for c in kept if frame[c].isna().any()]
     if incomplete:
