@@ -157,6 +157,29 @@ def test_evaluate_writes_the_schema_and_the_figures(corpora, tmp_path, capsys):
     assert "object-wise similarity" in capsys.readouterr().out
 
 
+def test_a_test_object_the_robot_cannot_see_counts_as_nothing_predicted(corpora, tmp_path,
+                                                                          capsys):
+    # A 1 mm sheet lying on the table sits inside RANSAC's plane band in every view.
+    train, test, cache = corpora
+    flat = tmp_path / "test_with_flat"
+    write_tiny_corpus(flat, sizes=(1.15,))
+    _write_obj(flat / "sheet" / "model.obj", *_box(0.12, 0.08, 0.001))
+    labels = json.loads((flat / "labels.json").read_text())
+    labels["sheet"] = {"category": "box", "affordances": PICK}
+    (flat / "labels.json").write_text(json.dumps(labels))
+    js = tmp_path / "eval.json"
+    assert main(["evaluate", "--train-corpus", str(train), "--test-corpus", str(flat),
+                 "--runs", "2", "--views-per-object", "3", "--per-affordance", "5",
+                 "--json", str(js), "--cache-dir", str(cache), "--no-progress"]) == 0
+    assert "not found by the scene pipeline in any view" in capsys.readouterr().out
+    payload = json.loads(js.read_text())
+    assert payload["unseen_objects"] == ["sheet"]
+    assert payload["objects"]["sheet"]["similarity"] == 0.0
+    found = [e["similarity"] for k, e in payload["objects"].items() if k != "sheet"]
+    assert payload["mean_similarity"] == pytest.approx(sum(found) / 4)
+    assert payload["mean_similarity_found"] == pytest.approx(sum(found) / 3)
+
+
 def test_evaluate_without_test_corpus_leaves_one_object_out(corpora, tmp_path):
     train, _, cache = corpora
     js = tmp_path / "loo.json"

@@ -72,10 +72,10 @@ def load_corpora(specs, args) -> dict:
     return corpora
 
 
-def corpus_views(corpus, args, *, mode: str):
+def corpus_views(corpus, args, *, mode: str, unseen: str = "raise"):
     """The views of one corpus with the command's view options ("sphere" or "scene" mode)."""
     from ..corpus.views import ViewParams, corpus_views as render
 
     params = ViewParams(n_views=args.views_per_object, descriptor=args.descriptor)
     return render(corpus, params=params, mode=mode, seed=args.seed, n_jobs=args.jobs,
-                  cache_dir=args.cache_dir, progress=not args.no_progress)
+                  cache_dir=args.cache_dir, progress=not args.no_progress, unseen=unseen)

@@ -103,8 +103,11 @@ def run(args) -> int:
     if test_corpus:
         train_corpora = _without_test_objects(train_corpora, test_corpus.values())
     train = {name: corpus_views(c, args, mode="sphere") for name, c in train_corpora.items()}
-    test = corpus_views(next(iter(test_corpus.values())), args, mode="scene") \
+    # A test object the scene pipeline never finds (a thin blade lying flat in the table's
+    # plane band) is what a robot would miss too: scored as nothing predicted, not an error.
+    test = corpus_views(next(iter(test_corpus.values())), args, mode="scene", unseen="skip") \
         if test_corpus else None
+    unseen = test.meta["unseen"] if test is not None else []
     results = compare_training_sets(
         train, test, test_leave_one_out=args.test_leave_one_out,
         estimator=estimator, min_confidence=min_confidence, runs=args.runs,
@@ -114,7 +117,10 @@ def run(args) -> int:
     primary = primary_scenario(results, list(train_corpora))
     best = results[primary]
     categories = best.category_similarity
-    print(f"{primary}: mean object similarity {best.mean_similarity:.3f} (mean over "
+    if unseen:
+        print(f"not found by the scene pipeline in any view, counted as S = 0 (nothing "
+              f"predicted): {', '.join(unseen)}")
+    print(f"{primary}: mean object similarity {_with_unseen(best, unseen):.3f} (mean over "
           f"{len(categories)} categories {np.mean(list(categories.values())):.3f}), ROC AUC "
           f"{best.roc.auc_mean:.3f} +- {best.roc.auc_sd:.3f} (pooled), "
           f"{best.affordance_auc_mean:.3f} (mean per affordance)")
@@ -124,11 +130,31 @@ def run(args) -> int:
         paths = write_plots(args.plots, results)
         print(f"wrote {len(paths)} figures into {args.plots}")
     if args.json:
-        payload = {**best.to_json(), "primary": primary,
+        payload = {**_json_with_unseen(best, unseen), "primary": primary,
                    "train_corpora": list(train_corpora), "test_corpus": args.test_corpus,
                    "estimator": args.estimator, "min_confidence": min_confidence,
                    "descriptor": args.descriptor,
                    "views_per_object": args.views_per_object,
-                   "scenarios": {n: r.to_json() for n, r in results.items()}}
+                   "scenarios": {n: _json_with_unseen(r, unseen) for n, r in results.items()}}
         write_json(args.json, payload)
     return 0
+
+
+def _with_unseen(result, unseen) -> float:
+    """Mean object similarity over every test object, the unseen ones at S = 0."""
+    scores = list(result.object_similarity.values())
+    return float(np.sum(scores) / (len(scores) + len(unseen)))
+
+
+def _json_with_unseen(result, unseen) -> dict:
+    """The result's JSON with the unseen test objects in `objects` (S = 0, no confidence)."""
+    payload = result.to_json()
+    if result.protocol == "train_test" and unseen:
+        for object_id in unseen:
+            payload["objects"][object_id] = {
+                "similarity": 0.0, "n_views": 0, "found": False,
+                "confidence": dict.fromkeys(result.affordances, 0.0)}
+        payload["mean_similarity_found"] = payload["mean_similarity"]
+        payload["mean_similarity"] = _with_unseen(result, unseen)
+    payload["unseen_objects"] = list(unseen) if result.protocol == "train_test" else []
+    return payload

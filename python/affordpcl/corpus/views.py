@@ -444,15 +444,15 @@ def _object_descriptors(obj, params: ViewParams, mode: str, seed: int, cache: Vi
     make = object_views if mode == "sphere" else scene_views
     X, skipped = _descriptors(make(mesh, params=params, seed=object_seed), params, object_seed)
     if len(X) == 0:
-        raise ValueError(f"{obj.id}: none of its {params.n_views} {mode} views has enough points "
-                         "for a descriptor")
+        return X, skipped   # corpus_views decides: an error, or an unseen object
     if cache is not None:
         cache.store(key, X, skipped)
     return X, skipped
 
 
 def corpus_views(corpus, *, params: ViewParams = ViewParams(), mode: str = "sphere", seed=0,
-                 n_jobs: int = 1, cache_dir=None, progress: bool = True) -> ViewSet:
+                 n_jobs: int = 1, cache_dir=None, progress: bool = True,
+                 unseen: str = "raise") -> ViewSet:
     """Descriptors of views of every object of a corpus.
 
     Parameters
@@ -473,6 +473,12 @@ def corpus_views(corpus, *, params: ViewParams = ViewParams(), mode: str = "sphe
         mesh vertices and faces), the parameters, mode, seed and code versions.
     progress : bool, default True
         tqdm progress bar over objects.
+    unseen : {"raise", "skip"}, default "raise"
+        What to do with an object none of whose views has enough points for a
+        descriptor (in scene mode: a thin object lying flat inside the table's
+        plane band, which a robot's pipeline would not find either): raise, or
+        leave it out, warn, and list its id in ``meta["unseen"]`` (an
+        evaluation then counts it as an object nothing was predicted for).
 
     Returns
     -------
@@ -483,7 +489,7 @@ def corpus_views(corpus, *, params: ViewParams = ViewParams(), mode: str = "sphe
     Raises
     ------
     ValueError
-        For bad arguments, or naming the object that yields no view at all.
+        For bad arguments, or (unseen="raise") naming the object that yields no view at all.
     """
     from joblib import Parallel, delayed
     from tqdm.auto import tqdm
@@ -492,6 +498,8 @@ def corpus_views(corpus, *, params: ViewParams = ViewParams(), mode: str = "sphe
         raise TypeError(f"params must be a ViewParams, got {type(params).__name__}")
     if mode not in ("sphere", "scene"):
         raise ValueError(f"mode must be 'sphere' or 'scene', got {mode!r}")
+    if unseen not in ("raise", "skip"):
+        raise ValueError(f"unseen must be 'raise' or 'skip', got {unseen!r}")
     seed = _seed(seed)
     if isinstance(n_jobs, bool) or not isinstance(n_jobs, numbers.Integral) or n_jobs == 0:
         raise ValueError(f"n_jobs must be a non-zero integer, got {n_jobs!r}")
@@ -506,8 +514,15 @@ def corpus_views(corpus, *, params: ViewParams = ViewParams(), mode: str = "sphe
     results = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
     blocks = list(tqdm(results, total=len(objects), desc=f"{mode} views", unit="object",
                        disable=not progress))
-    skipped = sum(n for _, n in blocks)
-    total = len(objects) * params.n_views
+    unseen_ids = [obj.id for obj, (X, _) in zip(objects, blocks) if len(X) == 0]
+    if unseen_ids and unseen == "raise":
+        raise ValueError(f"{unseen_ids[0]}: none of its {params.n_views} {mode} views has enough "
+                         "points for a descriptor")
+    if unseen_ids:
+        warnings.warn(f"{len(unseen_ids)} objects have no {mode} view with enough points for a "
+                      f"descriptor, left out: {', '.join(unseen_ids)}", RuntimeWarning, stacklevel=2)
+    skipped = sum(n for X, n in blocks if len(X))
+    total = sum(len(X) + n for X, n in blocks if len(X))
     if skipped:
         warnings.warn(f"{skipped} of {total} views skipped: too few points for a descriptor",
                       RuntimeWarning, stacklevel=2)
@@ -519,5 +534,6 @@ def corpus_views(corpus, *, params: ViewParams = ViewParams(), mode: str = "sphe
         categories=np.repeat(np.array([obj.category for obj in objects], dtype=str), counts),
         meta={"descriptor": params.descriptor, "params": params.to_dict(), "mode": mode,
               "seed": seed, "view_code": VIEW_CODE_VERSION,
-              "descriptor_version": perception.DESCRIPTOR_VERSION, "skipped_views": skipped},
+              "descriptor_version": perception.DESCRIPTOR_VERSION, "skipped_views": skipped,
+              "unseen": unseen_ids},
     )
