@@ -13,6 +13,8 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
+#include "affordpcl/quiet_pcl.h"
+
 namespace affordpcl {
 namespace {
 
@@ -55,13 +57,6 @@ LoadedCloud from_blob(const pcl::PCLPointCloud2& blob, const std::string& path) 
   }
   return out;
 }
-
-// PCL reports parse errors on stderr and returns a code; we raise instead.
-struct QuietPcl {
-  pcl::console::VERBOSITY_LEVEL previous = pcl::console::getVerbosityLevel();
-  QuietPcl() { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
-  ~QuietPcl() { pcl::console::setVerbosityLevel(previous); }
-};
 
 // PCL's readers trust their input: garbage or a lying header can crash them.
 // These checks read the header ourselves and refuse anything PCL might choke

@@ -13,6 +13,8 @@
 #include <pcl/sample_consensus/sac_model_plane.h>
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
 
+#include "affordpcl/quiet_pcl.h"
+
 namespace affordpcl {
 namespace {
 
@@ -58,6 +60,7 @@ Eigen::Vector4f fit_plane(const PointsView& points, const Indices& indices) {
 
 PlaneRemovalResult remove_planes_ransac(const PointsView& points, const Indices& candidates,
                                         const RansacPlaneParams& params) {
+  QuietPcl quiet;  // a collinear random sample is part of RANSAC, not news for the user
   require(params.max_planes >= 0, "max_planes must be >= 0");
   require(params.distance_threshold > 0, "distance_threshold must be positive");
   require(params.threshold_range >= 0, "threshold_range must be >= 0");
