@@ -146,6 +146,16 @@ def is_composite_log(columns) -> bool:
     return set(VARIABLES) <= set(columns)
 
 
+#: the harness's scenarios of P2's composite-object experiments (affordpcl.sim.SCENARIOS)
+SCENARIOS = tuple(EXPECTED_PARENTS)
+
+
+def is_composite_experiment(log: pd.DataFrame) -> bool:
+    """A log of the harness's acquisition, maintenance or loss scenario."""
+    return is_composite_log(log.columns) and "scenario" in log.columns and \
+        set(log["scenario"].astype(str)) <= set(SCENARIOS)
+
+
 def declared_states(log: pd.DataFrame, columns) -> dict:
     """States to declare for a composite log: every object state and every state in the log."""
     if not is_composite_log(columns):

@@ -9,9 +9,10 @@ with missing values (parameters an action does not take) are left out. When a
 interaction log (it has an ``action`` column and effect columns) the default
 tiers put object features and actions before effects and forbid object <->
 action edges; ``--tiers none`` turns that off. A composite-object log
-(``action``, ``objectBottom``, ``objectTop``, ``distance``) learns those four
-variables of P2 Figs. 4-5 unless --columns says otherwise, and also gets P2's
-table of predicted against observed poke distances.
+(``action``, ``objectBottom``, ``objectTop``, ``distance``) also gets P2's
+table of predicted against observed poke distances; a log of the harness's
+acquisition, maintenance or loss scenario learns just those four variables of
+P2 Figs. 4-5 unless --columns says otherwise.
 """
 from __future__ import annotations
 
@@ -83,7 +84,7 @@ def _select_columns(frame, args) -> list:
         if unknown:
             raise ValueError(f"unknown column(s) {unknown}; the table has {list(frame.columns)}")
         return wanted
-    if composite.is_composite_log(frame.columns):
+    if composite.is_composite_experiment(frame):
         # Every other column (force, hue, ...) would be a parent candidate of distance; at
         # P2's 50 interactions per object their regressions overfit and the composite query
         # marginalises over them, so a composite log learns P2's variables unless told.
