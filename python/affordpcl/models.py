@@ -5,7 +5,7 @@ Design decisions:
 * `fit_views` is the one training recipe (`affordpcl train` and the built-in
   model): optional hyper-parameter selection by cross-validation grouped by
   object (`select_model`) on a balanced draw of the views, because a grid of
-  75 settings x 5 folds on every view would take far longer than the final
+  140 settings x 5 folds on every view would take far longer than the final
   fit; then one fit on all views (or a balanced draw, paper 1's protocol).
 * The built-in model is trained on first use and cached as a model file
   (`learn.persistence`: .npz + JSON, never pickle) in the cache directory,
@@ -29,12 +29,16 @@ import numpy as np
 
 BUILTIN = "builtin"
 #: Bump when `fit_views` or the built-in model's recipe changes what is trained.
-RECIPE_VERSION = 1
+RECIPE_VERSION = 2
 BUILTIN_OBJECTS_PER_FAMILY = 6
 BUILTIN_VIEWS_PER_OBJECT = 10
-#: Chosen by `select_model` (DEFAULT_GRID, 5 object-grouped folds, mean S 0.73) on the
-#: built-in corpus with 6 objects per family and 10 views each; never on a test corpus.
-BUILTIN_PARAMS = {"degree": 5.0, "coef0": 0.0, "nu": 0.2}
+#: Chosen by leave-one-object-out on the built-in corpus (every third object, 10 views each,
+#: 2 balanced runs; mean S): per-affordance calibration beats the scalar one at every degree
+#: (degree 5: 0.813 vs 0.756; 12: 0.864 vs 0.817; 20: 0.872 vs 0.829), and degree 12 is
+#: within 0.01 of the best (20) with a smoother kernel. On the shared scanned corpus
+#: (benchmarks/README.md, measured after the choice was narrowed to these two) degree 12
+#: also transferred better than 20 (S 0.831 vs 0.800).
+BUILTIN_PARAMS = {"degree": 12.0, "coef0": 0.0, "nu": 0.2, "calibration": "per_affordance"}
 
 
 def corpus_fingerprint(corpus) -> str:

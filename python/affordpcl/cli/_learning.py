@@ -33,13 +33,20 @@ def add_hyper_parameters(parser) -> None:
     parser.add_argument("--coef0", type=float, help="JointSVM polynomial kernel offset")
     parser.add_argument("--nu", type=float, help="JointSVM one-class nu in (0, 1] "
                                                  "(regularisation)")
+    parser.add_argument("--calibration", choices=("scalar", "per_affordance"),
+                        help="JointSVM confidence calibration (P1 eq. 3: one gamma, mu, or one "
+                             "per affordance); with --degree, --coef0 and --nu, default scalar")
 
 
 def hyper_parameters(args) -> dict:
-    """{degree, coef0, nu} given on the command line, or {} when none is given."""
+    """{degree, coef0, nu[, calibration]} given on the command line, or {} when none is given."""
     given = {k: getattr(args, k) for k in ("degree", "coef0", "nu") if getattr(args, k) is not None}
     if given and len(given) < 3:
         raise ValueError("give all of --degree, --coef0 and --nu, or none")
+    if args.calibration is not None:
+        if not given:
+            raise ValueError("--calibration goes with --degree, --coef0 and --nu")
+        given["calibration"] = args.calibration
     return given
 
 

@@ -9,7 +9,7 @@ from ._learning import add_hyper_parameters, add_jobs, add_views, check_positive
     hyper_parameters, load_corpora
 
 ESTIMATORS = ("jointsvm", "svc", "knn", "forest")
-_BUILTIN = ", ".join(f"{k} {v:g}" for k, v in BUILTIN_PARAMS.items())
+_BUILTIN = ", ".join(f"{k} {v}" for k, v in BUILTIN_PARAMS.items())
 
 
 def add_parser(verbs) -> None:
@@ -58,7 +58,7 @@ def make_estimator(name: str, seed: int, params: dict):
     from ..learn.baselines import KNeighborsBaseline, PolySVCBaseline, RandomForestBaseline
 
     if params and name != "jointsvm":
-        raise ValueError("--degree, --coef0 and --nu are JointSVM parameters")
+        raise ValueError("--degree, --coef0, --nu and --calibration are JointSVM parameters")
     return {"jointsvm": lambda: JointSVM(**(params or BUILTIN_PARAMS)), "svc": PolySVCBaseline,
             "knn": KNeighborsBaseline,
             "forest": lambda: RandomForestBaseline(random_state=seed)}[name]()

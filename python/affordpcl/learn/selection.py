@@ -19,9 +19,12 @@ from .joint_svm import JointSVM
 #: then predicts the commonest label vector: built-in views, 5000 training views, held-out
 #: objects: S 0.57 at degree 5, coef0 0.5), while higher degrees of the cosine keep
 #: improving it (coef0 0: S 0.70, 0.80, 0.83, 0.84 at degree 3, 10, 20, 40; per-affordance
-#: AUC 0.70 -> 0.91). Hence higher degrees and coef0 near the scale of <x, x'>: 70 points.
+#: AUC 0.70 -> 0.91). Hence higher degrees and coef0 near the scale of <x, x'>. The
+#: per-affordance calibration of eq. 3 (a flag; the paper fits one scalar gamma, mu) raised
+#: leave-one-object-out S on the built-in corpus by 0.04-0.06 at every degree: both are in
+#: the grid, 140 points.
 DEFAULT_GRID = {"degree": [1, 2, 3, 5, 10, 20, 40], "coef0": [0.0, 0.01],
-                "nu": [0.05, 0.1, 0.2, 0.4, 0.8]}
+                "nu": [0.05, 0.1, 0.2, 0.4, 0.8], "calibration": ["scalar", "per_affordance"]}
 
 
 class _CountingScorer:
@@ -44,7 +47,7 @@ def select_model(X, Y, groups, *, param_grid=None, n_splits: int = 5, n_jobs: in
     Parameters
     ----------
     X, Y, groups : descriptors (n, d), 0/1 labels (n, T), object id of each view (n,).
-    param_grid : dict or list of dicts, default DEFAULT_GRID (70 points).
+    param_grid : dict or list of dicts, default DEFAULT_GRID (140 points).
     n_splits : int, default 5; GroupKFold folds (fewer when there are fewer objects).
     n_jobs : int, default 1; fits in parallel threads (-1: all cores). Each fit holds its
         own n_train x n_train matrix Q (8 n_train^2 bytes).
