@@ -458,3 +458,66 @@ def test_fuzz_save_load_round_trip(tmp_path_factory, binary, data):
             np.testing.assert_allclose(loaded.points, cloud.points, rtol=1e-5, atol=1e-30)
         if cloud.colors is not None:
             np.testing.assert_array_equal(loaded.colors, cloud.colors)
+
+
+# --- the bindings added for learning: ESF and the view renderer ---------------------------------
+
+@FUZZ
+@given(data=st.data())
+def test_fuzz_esf_descriptor(data):
+    points = data.draw(any_clouds())
+    seed = data.draw(_mostly(st.integers(0, 2**32 - 1), weird_numbers))
+    result = _call(perception.esf_descriptor, points, seed=seed)
+    if result is not None:
+        assert result.shape == (640,) and np.isfinite(result).all() and (result >= 0).all()
+
+
+@st.composite
+def meshes(draw):
+    """Random triangle soups: sizes from a crumb to a table, special values, bad indices."""
+    from affordpcl.corpus import Mesh
+
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n = draw(_mostly(st.integers(3, 60), st.integers(0, 2)))
+    scale = draw(_mostly(st.sampled_from([0.005, 0.03, 0.1, 0.3]), st.sampled_from([1e-4, 3.0, 100.0])))
+    vertices = rng.uniform(-scale, scale, (n, 3))
+    if n and draw(st.integers(0, 5)) == 0:
+        vertices[rng.integers(0, n)] = draw(st.sampled_from(SPECIAL))
+    m = draw(_mostly(st.integers(1, 80), st.integers(0, 0)))
+    faces = rng.integers(0, max(n, 1), (m, 3))
+    corruption = draw(st.sampled_from(["none"] * 6 + ["negative", "beyond", "float", "shape"]))
+    if corruption == "negative" and m:
+        faces[0, 0] = -1
+    elif corruption == "beyond" and m:
+        faces[0, 1] = n
+    elif corruption == "float":
+        faces = faces.astype(np.float64) + 0.5
+    elif corruption == "shape":
+        faces = faces.reshape(-1)[: 2 * (faces.size // 2)].reshape(-1, 2)
+    return Mesh(vertices, faces)
+
+
+VIEW_PARAMETERS = {"n_views": count(1, 3),
+                   "distance": _mostly(st.sampled_from([(0.7, 1.3), (0.2, 0.4), (1.5, 3.0)]),
+                                       st.sampled_from([(1.0, 0.5), (0.0, 1.0), (math.nan, 1.0)])),
+                   "noise": st.booleans(), "width": count(16, 160), "height": count(16, 120),
+                   "min_points": count(3, 100)}
+
+
+@settings(FUZZ, max_examples=400)   # a quarter of the draws get far enough to render
+@given(data=st.data())
+def test_fuzz_object_and_scene_views(data):
+    from affordpcl.corpus.views import ViewParams, object_views, scene_views
+
+    mesh = data.draw(meshes())
+    try:
+        params = ViewParams(**_optional(data.draw, VIEW_PARAMETERS))
+    except (ValueError, TypeError):
+        event("parameters refused")
+        return
+    render = data.draw(st.sampled_from([object_views, object_views, scene_views]))
+    result = _call(render, mesh, params=params, seed=data.draw(st.integers(0, 2**31 - 1)))
+    if result is not None:
+        assert len(result) == params.n_views
+        for cloud in result:
+            assert cloud.ndim == 2 and cloud.shape[1] == 3 and np.isfinite(cloud).all()
