@@ -23,15 +23,13 @@ def test_read_csv_skips_a_log_header_and_types_columns(tmp_path):
 
 
 def test_a_robot_harness_log_is_read_through_its_schema(tmp_path):
-    sim = pytest.importorskip("affordpcl.sim")
-    if not hasattr(sim, "write_log"):
-        pytest.skip("affordpcl.sim.write_log is not there yet")
+    from affordpcl.sim import write_log
     from affordpcl.sim.log import SCHEMA
 
     row = {name: ("none" if dtype == "str" else 1 if dtype == "int64" else 0.5)
            for name, (dtype, _, _) in SCHEMA.items()}
     path = tmp_path / "log.csv"
-    sim.write_log(pd.DataFrame([row, row]), path)
+    write_log(pd.DataFrame([row, row]), path)
     frame = read_table(path)
     assert list(frame.columns) == list(SCHEMA) and frame["objectTop"].tolist() == ["none", "none"]
 

@@ -4,13 +4,14 @@ Two data sources, kept apart:
 * ``standin_log`` (tests/bayes_networks.py): logs simulated from the PGMPY.md 6
   description, for the learner's own checks; always run.
 * ``affordpcl.sim.explore``: the pybullet robot harness. A small seeded run
-  is in the default suite when the harness exists; the full reproduction (50
+  is in the default suite; the full reproduction (50
   interactions per object) is marked slow.
 """
 import numpy as np
 import pytest
 
 from affordpcl.bayes import EXPECTED_PARENTS, composite_report
+from affordpcl.sim import explore
 from bayes_networks import standin_log
 
 
@@ -54,16 +55,9 @@ def test_perceptual_features_join_as_clg_children_of_the_object():
     assert {"action", "objectBottom"} <= report.distance_parents()
 
 
-def _explore():
-    sim = pytest.importorskip("affordpcl.sim")
-    if not hasattr(sim, "explore"):
-        pytest.skip("affordpcl.sim.explore (the robot harness) is not there yet")
-    return sim.explore
-
-
 def test_simulated_maintenance_small_run():
     # 16 seeded interactions (about 15 s): training rows of the atomic cart and blockLoad only
-    log = _explore()("maintenance", 16, seed=0, progress=False)
+    log = explore("maintenance", 16, seed=0, progress=False)
     report = composite_report(log)
     assert report.distance_parents() == EXPECTED_PARENTS["maintenance"]
     assert not [e for e in report.structure.edges if "objectTop" in e]
@@ -77,7 +71,7 @@ def test_simulated_maintenance_small_run():
 def test_simulated_experiment_full(experiment):
     # 50 interactions per training object (P2), plus the harness's 20 % validation composites
     rows_per_run = {"acquisition": 3 * 50, "maintenance": 125, "loss": 125}
-    log = _explore()(experiment, rows_per_run[experiment], seed=0, progress=False)
+    log = explore(experiment, rows_per_run[experiment], seed=0, progress=False)
     report = composite_report(log)
     print(f"\n{experiment}\n{report.format()}")
     rows = _check_experiment(report, experiment)

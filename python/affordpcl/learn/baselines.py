@@ -26,6 +26,7 @@ nothing to learn, and the classifiers reject single-class targets.
 from __future__ import annotations
 
 import warnings
+from abc import ABC, abstractmethod
 
 import numpy as np
 from sklearn.base import BaseEstimator
@@ -38,7 +39,7 @@ from ._confidence_api import ConfidenceMixin
 from ._inputs import prediction_data, training_data
 
 
-class _LabelwiseBaseline(ConfidenceMixin, BaseEstimator):
+class _LabelwiseBaseline(ConfidenceMixin, BaseEstimator, ABC):
     """Constant labels are answered directly; the varying ones go to the classifier
     that `_make` builds, fitted once on all of them."""
 
@@ -68,9 +69,9 @@ class _LabelwiseBaseline(ConfidenceMixin, BaseEstimator):
             scores[:, self.varying_] = self._positive_probability(X)
         return np.clip(scores, 0.0, 1.0)
 
+    @abstractmethod
     def _make(self):
-        """The unfitted scikit-learn classifier (subclasses)."""
-        raise NotImplementedError
+        """The unfitted scikit-learn classifier (each subclass names its own)."""
 
     def _min_samples(self) -> int:
         return 2
