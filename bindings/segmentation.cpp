@@ -31,6 +31,7 @@ void bind_segmentation(py::module_& m) {
       .def_readwrite("texlets", &SceneParams::texlets)
       .def_readwrite("angle_bins", &SceneParams::angle_bins)
       .def_readwrite("distance_bins", &SceneParams::distance_bins)
+      .def_readwrite("convexity", &SceneParams::convexity)
       .def_readwrite("properties", &SceneParams::properties);
 
   m.def(

@@ -135,3 +135,12 @@ def test_multilabel_versions_of_sklearn_checks(estimator):
     readonly.flags.writeable = False
     np.testing.assert_allclose(model.fit(readonly, Y).predict_confidence(readonly), scores,
                                atol=1e-12)
+
+
+def test_presence_scores_are_the_probabilities():
+    rng = np.random.default_rng(0)
+    X = rng.dirichlet(np.ones(20), size=40)
+    Y = (X[:, :3] > 0.05).astype(np.uint8)
+    for baseline in (KNeighborsBaseline(), RandomForestBaseline(n_estimators=20)):
+        model = baseline.fit(X, Y)
+        np.testing.assert_array_equal(model.predict_scores(X), model.predict_confidence(X))

@@ -98,7 +98,9 @@ def test_train_then_predict_round_trip(model_file, corpora, tmp_path, capsys):
     # The CLI's confidences are the saved model's on the segmented objects' descriptors.
     model, extra = load_model(model_file)
     assert extra["corpora"] == ["train"] and extra["training"]["params"]["degree"] == 5
-    expected = object_predictions(model, segment_objects(scene.points, scene.colors))
+    assert extra["descriptor"] == "relations_convexity"
+    expected = object_predictions(model, segment_objects(scene.points, scene.colors),
+                                  extra["descriptor"])
     for obj, scores in zip(payload["objects"], expected):
         assert obj["confidence"] is not None
         np.testing.assert_allclose([obj["confidence"][a] for a in AFFORDANCES], scores)
@@ -242,7 +244,7 @@ def test_cached_model_is_trained_once_and_keyed_by_its_recipe(corpora, tmp_path)
     first, extra = cached_model(corpus, params={"degree": 2.0}, **args)
     again, extra_again = cached_model(corpus, params={"degree": 2.0}, **args)
     assert not extra["cached"] and extra_again["cached"] and extra["path"] == extra_again["path"]
-    X = np.random.default_rng(0).uniform(size=(5, 144))
+    X = np.random.default_rng(0).uniform(size=(5, 288))   # the default descriptor's size
     np.testing.assert_array_equal(first.predict_confidence(X), again.predict_confidence(X))
     other, extra_other = cached_model(corpus, params={"degree": 3.0}, **args)
     assert not extra_other["cached"] and extra_other["path"] != extra["path"]

@@ -94,6 +94,27 @@ def test_confidence_variants_stay_in_range(mode, calibration):
     assert model.gamma_.shape == (Y.shape[1],)
 
 
+@pytest.mark.parametrize("calibration", ["scalar", "per_affordance"])
+def test_presence_scores_follow_the_raw_predictions_for_every_affordance(calibration):
+    """predict_scores: defined where the confidences are 0, in (0, 1), ordered as each
+    affordance's raw prediction, and high exactly where the affordance is learnt."""
+    X, Y, _ = _data(seed=0)
+    train = np.arange(len(X)) % 3 != 0
+    test_X, test_Y = X[~train], Y[~train]
+    model = JointSVM(calibration=calibration).fit(X[train], Y[train])
+    scores, raw = model.predict_scores(test_X), model.decision_function(test_X)
+    confidences = model.predict_confidence(test_X)
+    assert scores.shape == test_Y.shape and np.all((scores > 0) & (scores < 1))
+    assert np.all(scores[confidences == 0] > 0)          # not zeroed where not inferred
+    for t in range(Y.shape[1]):
+        assert model.gamma_[t] > 0
+        assert np.array_equal(np.argsort(scores[:, t], kind="stable"),
+                              np.argsort(raw[:, t], kind="stable"))
+        assert scores[test_Y[:, t] == 1, t].min() > scores[test_Y[:, t] == 0, t].max()
+    with pytest.raises(NotFittedError):
+        JointSVM().predict_scores(test_X)
+
+
 def test_out_of_fold_calibration_by_group():
     X, Y, groups = _data(n_per_class=15)
     model = JointSVM(calibration_source="out_of_fold").fit(X, Y, groups=groups)

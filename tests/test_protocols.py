@@ -228,3 +228,35 @@ def test_mismatched_view_sets():
         train_test(views(), short, estimator=Oracle, progress=False)
     with pytest.raises(TypeError, match="view set"):
         train_test(object(), views(), progress=False)
+
+
+class RanksButNeverInfers:
+    """Infers nothing (confidences all 0) but its presence scores rank every label perfectly:
+    the per-affordance ROC must rank the scores, paper 1's confidence AUC stays at chance."""
+
+    def fit(self, X, Y):
+        return self
+
+    def predict_confidence(self, X):
+        return np.zeros((len(X), T))
+
+    def predict_scores(self, X):
+        return 0.1 + 0.8 * np.asarray(X)[:, :T].astype(float)
+
+
+def test_per_affordance_auc_ranks_the_presence_scores():
+    result = train_test(views(), views(seed=1, prefix="t"), estimator=RanksButNeverInfers,
+                        runs=2, progress=False)
+    assert result.affordance_auc_mean == pytest.approx(1.0)
+    assert result.affordance_confidence_auc_mean == pytest.approx(0.5)
+    assert result.mean_similarity == 0.0                 # S is computed from the confidences
+    payload = result.to_json()
+    assert payload["affordances"]["pour_into"]["auc"] == pytest.approx(1.0)
+    assert payload["affordances"]["pour_into"]["auc_confidence"] == pytest.approx(0.5)
+    assert payload["auc"]["per_affordance_confidence_mean"] == pytest.approx(0.5)
+    loo = leave_one_object_out(views(), estimator=RanksButNeverInfers, runs=1, progress=False)
+    assert loo.affordance_auc_mean == pytest.approx(1.0)
+    # A learner without predict_scores is ranked by its confidences.
+    oracle = train_test(views(), views(seed=1), estimator=Oracle, runs=1, progress=False)
+    assert oracle.affordance_confidence_auc == {a: r.auc_mean
+                                                for a, r in oracle.affordance_roc.items()}

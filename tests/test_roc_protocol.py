@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from sklearn.metrics import roc_auc_score
 
-from affordpcl.evaluate import average_roc, balanced_draw, roc_curve
+from affordpcl.evaluate import average_roc, balanced_draw, rank_auc, roc_curve
 from affordpcl.learn import select_model
 
 
@@ -82,3 +82,21 @@ def test_select_model_splits_by_object():
     assert search.best_estimator_.predict_inferred(X).tolist() == Y.tolist()
     with pytest.raises(ValueError, match="2 objects"):
         select_model(X, Y, np.zeros(48))
+
+
+def test_rank_auc_is_the_exact_area_with_ties():
+    rng = np.random.default_rng(1)
+    truth = rng.integers(0, 2, size=400)
+    scores = np.round(truth * 0.2 + rng.uniform(0, 0.8, size=400), 2)   # many ties
+    assert rank_auc(truth, scores) == pytest.approx(roc_auc_score(truth, scores), abs=1e-12)
+    assert rank_auc([1, 0], [0.5, 0.5]) == 0.5
+    # Scores between two grid points: the grid curve cannot rank them, the exact area can.
+    truth, scores = np.array([1, 0, 1, 0]), np.array([0.004, 0.003, 0.002, 0.001])
+    assert roc_curve(truth, scores).auc == pytest.approx(0.5)
+    assert rank_auc(truth, scores) == pytest.approx(0.75)
+    with pytest.raises(ValueError, match="both"):
+        rank_auc([1, 1], [0.2, 0.3])
+    averaged = average_roc([roc_curve(truth, scores)] * 2, exact_aucs=[0.75, 0.25])
+    assert averaged.auc_mean == pytest.approx(0.5) and averaged.auc_sd == pytest.approx(0.25)
+    with pytest.raises(ValueError, match="exact AUCs"):
+        average_roc([roc_curve(truth, scores)], exact_aucs=[0.5, 0.5])

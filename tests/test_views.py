@@ -209,7 +209,7 @@ def small_corpus(tmp_path_factory):
 
 def test_corpus_views_labels_determinism_and_jobs(small_corpus, tmp_path):
     first = corpus_views(small_corpus, params=FEW, seed=1, cache_dir=False, progress=False)
-    assert first.X.shape == (12, 144) and first.X.dtype == np.float32
+    assert first.X.shape == (12, 288) and first.X.dtype == np.float32
     np.testing.assert_allclose(first.X.sum(axis=1), 1.0, atol=1e-5)
     assert list(first.groups[::4]) == ["can", "carton", "ball"]
     assert list(first.categories[::4]) == ["can", "carton", "fruit"]
@@ -240,12 +240,12 @@ def test_cache_hit_corruption_and_mismatch(small_corpus, tmp_path):
     (cache_dir / files[0]).write_bytes(b"not a zip file")
     key_1, key_2 = files[1][len("views-"):-len(".npz")], files[2][len("views-"):-len(".npz")]
     cache = ViewCache(cache_dir)
-    cache.store(key_2, np.ones((4, 144), np.float32), 0)
+    cache.store(key_2, np.ones((4, 288), np.float32), 0)
     os.replace(cache.path(key_2), cache.path(key_1))
-    assert cache.load(key_1, 144) is None
+    assert cache.load(key_1, 288) is None
     rebuilt = corpus_views(small_corpus, params=FEW, seed=1, cache_dir=cache_dir, progress=False)
     np.testing.assert_array_equal(rebuilt.X, built.X)
-    assert cache.load(key_1, 144) is not None and sorted(os.listdir(cache_dir)) == files
+    assert cache.load(key_1, 288) is not None and sorted(os.listdir(cache_dir)) == files
 
     # Other parameters, mode or descriptor are other entries.
     corpus_views(small_corpus, params=ViewParams(n_views=4, descriptor="esf"), seed=1,

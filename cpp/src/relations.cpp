@@ -72,6 +72,7 @@ float largest_squared_distance(const float* x, const float* y, const float* z, s
 struct RowBins {
   float angle_scale, distance_scale;
   int distance_offset, last_angle, last_distance, distance_bins;
+  int convex_offset;  ///< added to the bin of a convex pair: the block size, or 0 without the split
 };
 
 /// Bin index of the pair (i, j) for every j > i, into out[j - i - 1].
@@ -97,7 +98,8 @@ void bin_row(const Columns& t, std::size_t i, std::size_t k, const RowBins& b, i
     int e = static_cast<int>(d * b.distance_scale) + b.distance_offset;
     a = a < b.last_angle ? a : b.last_angle;
     e = e < b.last_distance ? e : b.last_distance;
-    out[s] = a * b.distance_bins + e;
+    const float bulge = (nxi - nxj[s]) * dx + (nyi - nyj[s]) * dy + (nzi - nzj[s]) * dz;
+    out[s] = a * b.distance_bins + e + (bulge > 0.0f ? b.convex_offset : 0);
   }
 }
 
@@ -107,7 +109,7 @@ void bin_row(const Columns& t, std::size_t i, std::size_t k, const RowBins& b, i
 // row in one branch-free (vectorised) loop, then counted in a scalar loop into
 // four interleaved histograms, so that repeated bins do not serialise.
 std::vector<float> relation_histogram(const float* positions, const float* normals, std::size_t k,
-                                      int angle_bins, int distance_bins) {
+                                      int angle_bins, int distance_bins, bool convexity) {
   require(k >= 2, "a relation histogram needs at least 2 texlets");
   require(angle_bins >= 1 && distance_bins >= 1, "bin counts must be >= 1");
   require(angle_bins <= 1024 && distance_bins <= 1024, "bin counts must be <= 1024");
@@ -122,11 +124,12 @@ std::vector<float> relation_histogram(const float* positions, const float* norma
   const float distance_scale = degenerate ? 0.0f : distance_bins / std::sqrt(max_squared);
   const int distance_offset = degenerate ? last_distance : 0;
 
-  const std::size_t bins = static_cast<std::size_t>(angle_bins) * distance_bins;
+  const std::size_t block = static_cast<std::size_t>(angle_bins) * distance_bins;
+  const std::size_t bins = convexity ? 2 * block : block;
   std::vector<std::uint32_t> counts(4 * bins, 0);
   std::vector<int> row(k);
   const RowBins row_bins{angle_scale, distance_scale, distance_offset, last_angle, last_distance,
-                         distance_bins};
+                         distance_bins, convexity ? static_cast<int>(block) : 0};
   for (std::size_t i = 0; i + 1 < k; ++i) {
     const std::size_t m = k - i - 1;
     bin_row(t, i, k, row_bins, row.data());

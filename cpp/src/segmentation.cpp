@@ -187,14 +187,15 @@ SceneSegmentation segment_objects(const PointsView& points, const ColorsView& co
   timer.lap("properties");
 
   if (params.describe) {
-    const std::size_t bins = static_cast<std::size_t>(params.angle_bins) * params.distance_bins;
+    const std::size_t bins = static_cast<std::size_t>(params.convexity ? 2 : 1) *
+                             params.angle_bins * params.distance_bins;
     for (SceneObject& object : out.objects) {
       const Texlets texlets = extract_texlets(points, colors, object.indices, params.texlets);
       object.n_texlets = texlets.size();
       object.descriptor = texlets.size() >= 2
                               ? relation_histogram(texlets.positions.data(), texlets.normals.data(),
                                                    texlets.size(), params.angle_bins,
-                                                   params.distance_bins)
+                                                   params.distance_bins, params.convexity)
                               : std::vector<float>(bins, std::numeric_limits<float>::quiet_NaN());
     }
     timer.lap("descriptors");

@@ -1,4 +1,5 @@
-// The 144-D relation histogram: normalisation, binning and invariances.
+// The 144-D relation histogram: normalisation, binning, invariances and the
+// optional convexity split.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -175,6 +176,67 @@ TEST(RelationHistogram, ObjectDescriptorStableWhenPointsMoveOrScale) {
   scaled_params.cell_size *= scale;
   scaled_params.viewpoint *= scale;
   EXPECT_LT(l1(reference, descriptor(scaled, scaled_params)), 0.05);
+}
+
+// Texlets on the half of a sphere (radius 5 cm, centre at the origin) that faces
+// a sensor on +z, normals facing the sensor: outward for the cap seen from
+// outside (a ball), inward for the inside of a hemispherical shell (a bowl).
+TexletSet spherical_cap(bool seen_from_inside) {
+  TexletSet set;
+  for (int a = 0; a < 12; ++a)
+    for (int b = 0; b < 24; ++b) {
+      const float polar = 0.1f + 1.3f * a / 11.0f, azimuth = 2.0f * static_cast<float>(M_PI) * b / 24.0f;
+      const Eigen::Vector3f u(std::sin(polar) * std::cos(azimuth), std::sin(polar) * std::sin(azimuth),
+                              std::cos(polar));
+      const Eigen::Vector3f p = 0.05f * (seen_from_inside ? Eigen::Vector3f(u.x(), u.y(), -u.z()) : u);
+      const Eigen::Vector3f n = seen_from_inside ? Eigen::Vector3f(-p.normalized()) : u;
+      for (int c = 0; c < 3; ++c) {
+        set.positions.push_back(p[c]);
+        set.normals.push_back(n[c]);
+      }
+    }
+  return set;
+}
+
+std::vector<float> split_histogram(const TexletSet& s) {
+  return relation_histogram(s.positions.data(), s.normals.data(), s.size(), 12, 12, true);
+}
+
+double block_mass(const std::vector<float>& h, int block) {
+  return std::accumulate(h.begin() + block * 144, h.begin() + (block + 1) * 144, 0.0);
+}
+
+TEST(RelationHistogramConvexity, BlocksAddUpToThePlainHistogram) {
+  const TexletSet set = random_texlets(400, 7);
+  const auto plain = histogram(set);
+  const auto split = split_histogram(set);
+  ASSERT_EQ(split.size(), 288u);
+  EXPECT_NEAR(total(split), 1.0, 1e-5);
+  for (std::size_t b = 0; b < 144; ++b) EXPECT_NEAR(split[b] + split[144 + b], plain[b], 1e-6) << b;
+  // Random normals: about half of the pairs bulge either way.
+  EXPECT_NEAR(block_mass(split, 1), 0.5, 0.05);
+}
+
+TEST(RelationHistogramConvexity, TellsABallFromABowl) {
+  const TexletSet ball = spherical_cap(false), bowl = spherical_cap(true);
+  // Angles and distances alone cannot tell them apart ...
+  EXPECT_LT(l1(histogram(ball), histogram(bowl)), 0.02);
+  // ... the sign of the bulge can: every pair of the ball is convex, none of the bowl.
+  EXPECT_NEAR(block_mass(split_histogram(ball), 1), 1.0, 1e-6);
+  EXPECT_NEAR(block_mass(split_histogram(bowl), 0), 1.0, 1e-6);
+}
+
+TEST(RelationHistogramConvexity, InvariantToRotationTranslationAndScale) {
+  const TexletSet set = random_texlets(300, 3);
+  const auto reference = split_histogram(set);
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::Matrix3f r = random_rotation(rng);
+    for (float scale : {1.0f, 0.25f, 3.0f}) {
+      const auto moved = split_histogram(transformed(set, r, Eigen::Vector3f(1.0f, 0.5f * trial, -2.0f), scale));
+      EXPECT_LT(l1(reference, moved), 0.01) << "trial " << trial << " scale " << scale;
+    }
+  }
 }
 
 }  // namespace

@@ -165,6 +165,20 @@ TEST(SegmentSceneOptions, DescriptorFollowsTheBinCounts) {
   }
 }
 
+TEST(SegmentSceneOptions, ConvexitySplitDoublesTheDescriptor) {
+  const Cloud cloud = sample_surfaces(table_and_wall(), 0.005f);
+  SceneParams p = params_for(kSupported[0]);
+  const auto plain = segment_objects(cloud.view(), cloud.color_view(), p).objects;
+  p.convexity = true;
+  const auto split = segment_objects(cloud.view(), cloud.color_view(), p).objects;
+  ASSERT_EQ(plain.size(), split.size());
+  for (std::size_t k = 0; k < split.size(); ++k) {
+    ASSERT_EQ(split[k].descriptor.size(), 288u);
+    for (std::size_t b = 0; b < 144; ++b)
+      EXPECT_NEAR(split[k].descriptor[b] + split[k].descriptor[144 + b], plain[k].descriptor[b], 1e-5);
+  }
+}
+
 TEST(SegmentSceneOptions, ObjectPropertiesMatchTheTrueColours) {
   // The red box is the largest object of the sampled scene; its hue must be red.
   const Cloud cloud = sample_surfaces(table_and_wall(), 0.005f);

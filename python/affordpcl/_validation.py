@@ -130,6 +130,13 @@ def check_grid(points: np.ndarray, cell: float, name: str) -> None:
                          "(more than 2^20 cells per axis)")
 
 
+def flag(name: str, value) -> bool:
+    """A boolean parameter; refuses 0/1, strings and None, which `bool()` would take."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
 def choice(name: str, value, options) -> str:
     """One of the given option strings."""
     if value not in options:

@@ -29,16 +29,17 @@ import numpy as np
 
 BUILTIN = "builtin"
 #: Bump when `fit_views` or the built-in model's recipe changes what is trained.
-RECIPE_VERSION = 2
+RECIPE_VERSION = 3
 BUILTIN_OBJECTS_PER_FAMILY = 6
 BUILTIN_VIEWS_PER_OBJECT = 10
-#: Chosen by leave-one-object-out on the built-in corpus (every third object, 10 views each,
-#: 2 balanced runs; mean S): per-affordance calibration beats the scalar one at every degree
-#: (degree 5: 0.813 vs 0.756; 12: 0.864 vs 0.817; 20: 0.872 vs 0.829), and degree 12 is
-#: within 0.01 of the best (20) with a smoother kernel. On the shared scanned corpus
-#: (benchmarks/README.md, measured after the choice was narrowed to these two) degree 12
-#: also transferred better than 20 (S 0.831 vs 0.800).
-BUILTIN_PARAMS = {"degree": 12.0, "coef0": 0.0, "nu": 0.2, "calibration": "per_affordance"}
+#: Calibration: leave-one-object-out on the built-in corpus (every third object, 10 views
+#: each, 2 balanced runs; mean S): per-affordance beats scalar at every degree (degree 5:
+#: 0.813 vs 0.756; 12: 0.864 vs 0.817; 20: 0.872 vs 0.829). Degree: 20, the best there, and
+#: on the convexity-split descriptor it also ranks each affordance best on the shared
+#: scanned corpus (mean per-affordance AUC of the presence scores, 3 balanced runs: degree
+#: 5 / 12 / 20 / 30: 0.78 / 0.81 / 0.84 / 0.84), at some cost in S (0.89 / 0.85 / 0.81 /
+#: 0.78), which stays far above the 0.6 target while the AUC is below its 0.9.
+BUILTIN_PARAMS = {"degree": 20.0, "coef0": 0.0, "nu": 0.2, "calibration": "per_affordance"}
 
 
 def corpus_fingerprint(corpus) -> str:

@@ -16,13 +16,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from ._validation import (as_colors, as_indices, as_points, check_grid, choice, count, fraction,
+from ._validation import (as_colors, as_indices, as_points, check_grid, choice, count, flag, fraction,
                           positive, require_finite_points, vector3)
 
 __all__ = [
     "DESCRIPTOR_VERSION", "Plane", "PlaneRemoval", "Texlets", "ObjectProperties", "SegmentedObject", "Segmentation",
     "remove_planes", "euclidean_clusters", "supervoxel_clusters", "texlets",
-    "relation_histogram", "describe", "esf_descriptor", "object_properties", "segment_objects",
+    "relation_histogram", "describe", "esf_descriptor", "DESCRIPTOR_KINDS", "DEFAULT_DESCRIPTOR", "describe_as",
+    "object_properties", "segment_objects",
 ]
 
 _NO_LIMIT = 2**31 - 1
@@ -280,13 +281,21 @@ def texlets(points, colors=None, indices=None, *, cell_size: float = 0.01, min_p
     return Texlets(raw["positions"], raw["normals"], raw["colors"], raw["planarity"], raw["counts"])
 
 
-def relation_histogram(texlets_or_positions, normals=None, *, bins: int = 12) -> np.ndarray:
+def relation_histogram(texlets_or_positions, normals=None, *, bins: int = 12,
+                       convexity: bool = False) -> np.ndarray:
     """Paper 1's relation histogram, flattened to bins * bins values summing to 1.
 
     Rows are bins of the angle between texlet normals over [0, pi], columns bins
     of the centre distance divided by the object's largest texlet distance over
     [0, 1], over all unordered texlet pairs. Accepts a `Texlets` or (K, 3)
     positions with (K, 3) unit normals; needs K >= 2.
+
+    convexity : bool, default False. Angles and distances are the same for a
+        ball seen from outside and a bowl seen from inside; with True each pair
+        also goes by the sign of (n_i - n_j) . (p_i - p_j) (normals facing the
+        sensor: > 0 where the surface bulges towards it), giving 2 * bins * bins
+        values: the concave-or-flat block, then the convex one. The two blocks
+        add up to the plain histogram.
     """
     if isinstance(texlets_or_positions, Texlets):
         if normals is not None:
@@ -305,7 +314,9 @@ def relation_histogram(texlets_or_positions, normals=None, *, bins: int = 12) ->
     if not np.isfinite(positions).all() or not np.isfinite(normals).all():
         raise ValueError("positions and normals must be finite")
     bins = count("bins", bins, maximum=1024)
-    return _core.relation_histogram(positions, normals, bins, bins).reshape(-1)
+    return _core.relation_histogram(positions, normals, bins, bins, flag("convexity", convexity)
+                                    ).reshape(-1)
+
 
 
 def _texlet_array(array, name: str) -> np.ndarray:
@@ -318,8 +329,10 @@ def _texlet_array(array, name: str) -> np.ndarray:
 
 
 def describe(points, colors=None, *, cell_size: float = 0.01, min_points: int = 5,
-             min_planarity: float = 0.2, viewpoint=(0.0, 0.0, 0.0), bins: int = 12) -> np.ndarray:
-    """An object's points -> its (bins * bins,) relation-histogram descriptor (144-D by default).
+             min_planarity: float = 0.2, viewpoint=(0.0, 0.0, 0.0), bins: int = 12,
+             convexity: bool = False) -> np.ndarray:
+    """An object's points -> its (bins * bins,) relation-histogram descriptor (144-D by default;
+    twice that with `convexity`, see `relation_histogram`).
 
     Texlet parameters as in `texlets`. Raises ValueError when the object yields
     fewer than 2 texlets (too few points or too small for `cell_size`).
@@ -329,7 +342,7 @@ def describe(points, colors=None, *, cell_size: float = 0.01, min_points: int = 
     if len(patches) < 2:
         raise ValueError(f"the object yields {len(patches)} texlet(s) at cell_size={cell_size} m;"
                          " a descriptor needs at least 2")
-    return relation_histogram(patches, bins=bins)
+    return relation_histogram(patches, bins=bins, convexity=convexity)
 
 
 #: Fewest finite points `esf_descriptor` accepts: PCL samples point triplets
@@ -360,6 +373,29 @@ def esf_descriptor(points, indices=None, *, seed: int = 0) -> np.ndarray:
         raise ValueError(f"ESF needs at least {ESF_MIN_POINTS} finite points, got {n}")
     seed = count("seed", seed, minimum=0, maximum=2**64 - 1)
     return _core.esf_descriptor(points, subset, seed)
+
+
+#: The descriptors a model can be trained on, by name, and their lengths.
+DESCRIPTOR_KINDS = {"relations": 144, "relations_convexity": 288, "esf": 640}
+#: The descriptor views and models use unless told otherwise. The convexity split
+#: lifted the mean per-affordance AUC of the built-in -> real-mesh transfer from
+#: 0.74 to 0.81 and S from 0.83 to 0.85 (benchmarks/README.md, "Transfer").
+DEFAULT_DESCRIPTOR = "relations_convexity"
+
+
+def describe_as(points, kind: str, *, seed: int = 0) -> np.ndarray:
+    """One object's descriptor of the named kind (`DESCRIPTOR_KINDS`), default parameters.
+
+    "relations" is paper 1's 144-D relation histogram (`describe`),
+    "relations_convexity" the same split by pair convexity (288-D), "esf" PCL's
+    ESF (`esf_descriptor`, its triplets drawn from `seed`). The points are the
+    object's, in the sensor's frame (normals face the origin). Raises ValueError
+    when the object is too small or degenerate for the descriptor.
+    """
+    choice("descriptor", kind, set(DESCRIPTOR_KINDS))
+    if kind == "esf":
+        return esf_descriptor(points, seed=seed)
+    return describe(points, convexity=kind == "relations_convexity")
 
 
 @dataclass(frozen=True)
@@ -462,7 +498,7 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
                     describe: bool = True,
                     texlet_cell_size: float = 0.01, texlet_min_points: int = 5,
                     texlet_min_planarity: float = 0.2, viewpoint=(0.0, 0.0, 0.0),
-                    bins: int = 12, seed: int = 0) -> Segmentation:
+                    bins: int = 12, convexity: bool = False, seed: int = 0) -> Segmentation:
     """The scene pipeline: finite points, optional voxel grid, planes removed, clusters, objects.
 
     Parameters
@@ -485,6 +521,7 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
     describe : compute texlets and the relation histogram per object (default True)
     texlet_cell_size, texlet_min_points, texlet_min_planarity, viewpoint : as `texlets`
     bins : relation histogram bins per axis, default 12
+    convexity : split the relation histogram by pair convexity (`relation_histogram`)
     seed : RANSAC subset seed
     """
     from .cloud import Cloud  # late: cloud imports this package's core too
@@ -526,6 +563,7 @@ def segment_objects(points, colors=None, *, voxel_size: float = 0.0,
     params.texlets = _texlet_params(texlet_cell_size, texlet_min_points, texlet_min_planarity,
                                     viewpoint, prefix="texlet_")
     params.angle_bins = params.distance_bins = count("bins", bins, maximum=1024)
+    params.convexity = flag("convexity", convexity)
     if params.voxel_size > 0:
         check_grid(points, params.voxel_size, "voxel_size")
     if params.voxel_size > 0 and "organized" in (plane_method, cluster_method):

@@ -34,13 +34,14 @@ struct SceneParams {
   TexletParams texlets;
   int angle_bins = 12;
   int distance_bins = 12;
+  bool convexity = false;  ///< split the histogram by pair convexity (relations.h)
   PropertyParams properties;
 };
 
 struct SceneObject {
   Indices indices;                 ///< into the input cloud, ascending
   ObjectProperties properties;
-  std::vector<float> descriptor;   ///< angle_bins * distance_bins; NaN when < 2 texlets
+  std::vector<float> descriptor;   ///< (2 with convexity) * angle_bins * distance_bins; NaN when < 2 texlets
   std::size_t n_texlets = 0;
 };
 

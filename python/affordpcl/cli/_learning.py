@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 
 from ..models import BUILTIN
+from ..perception import DEFAULT_DESCRIPTOR, DESCRIPTOR_KINDS
 
 
 def add_jobs(parser) -> None:
@@ -15,9 +16,11 @@ def add_jobs(parser) -> None:
 def add_views(parser) -> None:
     parser.add_argument("--views-per-object", type=int, default=15, metavar="N",
                         help="rendered views per object (default %(default)s)")
-    parser.add_argument("--descriptor", choices=("relations", "esf"), default="relations",
-                        help="shape descriptor: the texlet relation histogram (default) or "
-                             "PCL's ESF")
+    parser.add_argument("--descriptor", choices=tuple(DESCRIPTOR_KINDS),
+                        default=DEFAULT_DESCRIPTOR,
+                        help="shape descriptor: the texlet relation histogram split by pair "
+                             "convexity (relations_convexity), paper 1's plain one (relations) "
+                             "or PCL's ESF (default %(default)s)")
     parser.add_argument("--objects-per-family", type=int, default=None, metavar="N",
                         help="size of the built-in corpus: objects per family (default: the "
                              "built-in corpus's own)")

@@ -47,7 +47,7 @@ def _predict_affordances(args, segmentation, matches, names) -> tuple[list, dict
         f"trained on {extra['training']['n_views']} views of {extra['training']['n_objects']} " \
         f"built-in objects in {time.perf_counter() - start:.0f} s, cached in {extra['path']}"
     print(f"affordances by the JointSVM of the built-in corpus ({how}):")
-    scores = object_predictions(model, segmentation)
+    scores = object_predictions(model, segmentation, extra.get("descriptor", "relations"))
     labels = {o.id: o.affordances for o in pybullet_objects.objects()}
     truth_of = {m.predicted_id: names.get(m.truth_id, str(m.truth_id)) for m in matches
                 if m.iou >= 0.5}

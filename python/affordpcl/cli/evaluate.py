@@ -123,7 +123,8 @@ def run(args) -> int:
     print(f"{primary}: mean object similarity {_with_unseen(best, unseen):.3f} (mean over "
           f"{len(categories)} categories {np.mean(list(categories.values())):.3f}), ROC AUC "
           f"{best.roc.auc_mean:.3f} +- {best.roc.auc_sd:.3f} (pooled), "
-          f"{best.affordance_auc_mean:.3f} (mean per affordance)")
+          f"{best.affordance_auc_mean:.3f} (mean per affordance of the presence scores; "
+          f"{best.affordance_confidence_auc_mean:.3f} of the confidences)")
     if args.plots:
         from ..evaluate.plots import write_plots
 

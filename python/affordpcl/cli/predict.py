@@ -35,25 +35,24 @@ def load_any_model(spec, *, n_jobs: int = 1, progress: bool = True):
 
 def _descriptor(obj, kind: str):
     """The object's descriptor of the model's kind, or None when it has none."""
-    from ..perception import esf_descriptor
+    from ..perception import describe_as
 
-    if kind == "esf":
-        try:
-            return esf_descriptor(obj.points)
-        except ValueError:       # too few points, or all on a line
-            return None
-    usable = obj.descriptor is not None and np.isfinite(obj.descriptor).all() \
-        and np.sum(obj.descriptor) > 0
-    return obj.descriptor if usable else None
+    try:
+        return describe_as(obj.points, kind)
+    except ValueError:       # too few points or texlets, or all on a line
+        return None
 
 
-def object_predictions(model, segmentation, descriptor: str = "relations") -> list:
+def object_predictions(model, segmentation, descriptor: str) -> list:
     """(T,) confidences per segmented object; None for an object without a descriptor.
 
-    descriptor : "relations" (the texlet relation histogram segment_objects computes)
-        or "esf", whichever the model was trained on (its metadata says).
+    descriptor : a name of `perception.DESCRIPTOR_KINDS`, the one the model was
+        trained on (its metadata says). It is computed from each object's points
+        as the training views' were.
     """
-    if descriptor not in ("relations", "esf"):
+    from ..perception import DESCRIPTOR_KINDS
+
+    if descriptor not in DESCRIPTOR_KINDS:
         raise ValueError(f"unknown descriptor {descriptor!r} in the model's metadata")
     rows = [_descriptor(o, descriptor) for o in segmentation.objects]
     described = [k for k, row in enumerate(rows) if row is not None]
@@ -95,6 +94,7 @@ def run(args) -> int:
     model, extra = load_any_model(args.model, n_jobs=args.jobs, progress=not args.no_progress)
     cloud = load_cloud(args.cloud)
     segmentation = segment_objects(cloud, **pipeline_kwargs(args))
+    # Models saved before the descriptor was recorded were all trained on "relations".
     scores = object_predictions(model, segmentation, extra.get("descriptor", "relations"))
     print(f"{args.cloud}: {len(segmentation.objects)} objects")
     rows = [[str(k), " ".join(f"{v:+.3f}" for v in o.centroid), affordance_text(s, args.threshold)]

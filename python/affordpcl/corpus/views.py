@@ -56,7 +56,6 @@ TABLE_THICKNESS = 0.03
 #: are found on 5 mm voxels (3-4x faster than full resolution, same clusters)
 #: and mapped back to the full-resolution points.
 SCENE_VOXEL_SIZE = 0.005
-_DESCRIPTOR_SIZES = {"relations": 144, "esf": 640}
 
 
 @dataclass(frozen=True)
@@ -76,9 +75,12 @@ class ViewParams:
         Kinect depth noise (:mod:`affordpcl.sim.noise` defaults).
     width, height : int, default 640 and 480
         Image size, pixels (58 x 45 degree field of view at any size).
-    descriptor : {"relations", "esf"}, default "relations"
-        Paper 1's 144-D relation histogram (:func:`~affordpcl.perception.describe`)
-        or PCL's 640-D ESF (:func:`~affordpcl.perception.esf_descriptor`).
+    descriptor : {"relations_convexity", "relations", "esf"}, default
+        `perception.DEFAULT_DESCRIPTOR` ("relations_convexity")
+        Paper 1's 144-D relation histogram (:func:`~affordpcl.perception.describe`),
+        the same split by pair convexity (288-D) or PCL's 640-D ESF
+        (:func:`~affordpcl.perception.esf_descriptor`); see
+        :func:`~affordpcl.perception.describe_as`.
     min_points : int, default 50
         Views with fewer object points are skipped.
     table_size : (float, float), default (1.2, 0.8)
@@ -91,7 +93,7 @@ class ViewParams:
     noise: bool = True
     width: int = 640
     height: int = 480
-    descriptor: str = "relations"
+    descriptor: str = perception.DEFAULT_DESCRIPTOR
     min_points: int = 50
     table_size: tuple = (1.2, 0.8)
 
@@ -112,8 +114,8 @@ class ViewParams:
             raise ValueError(f"table_size must be two sizes in (0, 20] m, got {self.table_size}")
         if not isinstance(self.noise, bool):
             raise ValueError(f"noise must be True or False, got {self.noise!r}")
-        if self.descriptor not in _DESCRIPTOR_SIZES:
-            raise ValueError(f"descriptor must be one of {sorted(_DESCRIPTOR_SIZES)}, "
+        if self.descriptor not in perception.DESCRIPTOR_KINDS:
+            raise ValueError(f"descriptor must be one of {sorted(perception.DESCRIPTOR_KINDS)}, "
                              f"got {self.descriptor!r}")
         # Tuples, so that equal parameters hash and serialise alike.
         for name in ("elevation", "distance", "table_size"):
@@ -122,7 +124,7 @@ class ViewParams:
     @property
     def descriptor_size(self) -> int:
         """Length of one descriptor vector."""
-        return _DESCRIPTOR_SIZES[self.descriptor]
+        return perception.DESCRIPTOR_KINDS[self.descriptor]
 
     def camera(self) -> KinectCamera:
         """The simulated Kinect of these views."""
@@ -409,10 +411,7 @@ def _descriptors(clouds, params: ViewParams, seed: int) -> tuple[np.ndarray, int
         if len(cloud) < params.min_points:
             continue
         try:
-            if params.descriptor == "esf":
-                rows.append(perception.esf_descriptor(cloud, seed=int(view_seed)))
-            else:
-                rows.append(perception.describe(cloud))
+            rows.append(perception.describe_as(cloud, params.descriptor, seed=int(view_seed)))
         except ValueError:  # too few texlets / degenerate cloud: no descriptor
             continue
     X = np.asarray(rows, dtype=np.float32).reshape(len(rows), params.descriptor_size)

@@ -15,7 +15,9 @@ Design decisions:
   work starts, so results do not depend on `n_jobs` or on the order joblib
   finishes the jobs in.
 * The estimator is anything with `fit(X, Y)` and `predict_confidence(X)`
-  returning (n, T) scores in [0, 1]: an instance (cloned afresh for each fit,
+  returning (n, T) scores in [0, 1], and optionally `predict_scores(X)`
+  (presence scores, which the per-affordance ROC ranks; without it the
+  confidences are ranked): an instance (cloned afresh for each fit,
   scikit-learn style), a class or a factory called with no argument. Default JointSVM.
 * Inputs are "view sets": objects with `.X` (n, D), `.Y` (n, T) 0/1, `.groups`
   (n,) object ids and `.categories` (n,), as `affordpcl.corpus.views` makes them.
@@ -93,16 +95,22 @@ def estimator_factory(estimator):
 
 
 def _fit_predict(factory, train, rows, X_test, min_confidence) -> np.ndarray:
-    """Fit on the views `rows` of `train` (ViewArrays), predict X_test. The whole training
-    set and indices are passed rather than a copy of the draw: joblib memory-maps large
-    arrays once instead of pickling thousands of draws."""
+    """Fit on the views `rows` of `train` (ViewArrays), predict X_test: (2, n, T), the
+    confidences (below `min_confidence` set to 0) and the presence scores. The whole
+    training set and indices are passed rather than a copy of the draw: joblib
+    memory-maps large arrays once instead of pickling thousands of draws."""
     model = factory()
     model.fit(train.X[rows], train.Y[rows])
-    scores = np.asarray(model.predict_confidence(X_test), dtype=np.float64)
-    if scores.shape != (len(X_test), train.Y.shape[1]):
-        raise ValueError(f"predict_confidence returned shape {scores.shape}, expected "
-                         f"{(len(X_test), train.Y.shape[1])}")
-    return np.where(scores >= min_confidence, scores, 0.0)
+    expected = (len(X_test), train.Y.shape[1])
+    confidences = np.asarray(model.predict_confidence(X_test), dtype=np.float64)
+    if confidences.shape != expected:
+        raise ValueError(f"predict_confidence returned shape {confidences.shape}, expected "
+                         f"{expected}")
+    scores = confidences if not hasattr(model, "predict_scores") else \
+        np.asarray(model.predict_scores(X_test), dtype=np.float64)
+    if scores.shape != expected:
+        raise ValueError(f"predict_scores returned shape {scores.shape}, expected {expected}")
+    return np.stack([np.where(confidences >= min_confidence, confidences, 0.0), scores])
 
 
 def _check_protocol(runs, per_affordance, negative_rate, min_confidence):
@@ -157,7 +165,8 @@ def train_test(train, test, *, estimator=None, runs: int = 20, per_affordance: i
     seeds = np.random.SeedSequence(seed).generate_state(runs)
     draws = [balanced_draw(train_v.Y, per_affordance=per_affordance, seed=int(s)) for s in seeds]
     jobs = (delayed(_fit_predict)(factory, train_v, d, test_v.X, min_confidence) for d in draws)
-    confidences = np.array(_run_jobs(jobs, runs, n_jobs, progress, f"{name}: runs"))
+    confidences, scores = np.array(_run_jobs(jobs, runs, n_jobs, progress, f"{name}: runs")
+                                   ).swapaxes(0, 1)
     return EvaluationResult(
         name, "train_test", test_v.Y, test_v.groups, test_v.categories, confidences,
         label_profiles(np.concatenate([train_v.Y, test_v.Y]),
@@ -165,7 +174,7 @@ def train_test(train, test, *, estimator=None, runs: int = 20, per_affordance: i
         np.sort(np.asarray(thresholds, dtype=np.float64)), negative_rate,
         info={"seed": seed, "per_affordance": per_affordance, "min_confidence": min_confidence,
               "n_train_views": len(train_v.X), "n_train_objects": len(set(train_v.groups)),
-              "train_draw_sizes": [len(d) for d in draws]})
+              "train_draw_sizes": [len(d) for d in draws]}, scores=scores)
 
 
 def leave_one_object_out_draws(views, *, runs: int = 20, per_affordance: int = 50,
@@ -202,9 +211,9 @@ def leave_one_object_out(views, *, estimator=None, runs: int = 20, per_affordanc
     jobs = (delayed(_fit_predict)(factory, v, drawn, v.X[v.groups == obj], min_confidence)
             for obj, _, drawn in folds)
     predictions = _run_jobs(jobs, len(folds), n_jobs, progress, f"{name}: folds x runs")
-    confidences = np.zeros((runs,) + v.Y.shape)
-    for (obj, run, _), scores in zip(folds, predictions):
-        confidences[run, v.groups == obj] = scores
+    confidences, scores = np.zeros((2, runs) + v.Y.shape)
+    for (obj, run, _), predicted in zip(folds, predictions):
+        confidences[run, v.groups == obj], scores[run, v.groups == obj] = predicted
     return EvaluationResult(
         name, "leave_one_object_out", v.Y, v.groups, v.categories, confidences,
         label_profiles(v.Y, v.categories), np.sort(np.asarray(thresholds, dtype=np.float64)),
@@ -212,7 +221,8 @@ def leave_one_object_out(views, *, estimator=None, runs: int = 20, per_affordanc
         info={"seed": seed, "per_affordance": per_affordance, "min_confidence": min_confidence,
               "n_train_views": len(v.X),
               "n_train_objects": len(set(v.groups)) - 1,
-              "mean_train_draw_size": float(np.mean([len(d) for *_, d in folds]))})
+              "mean_train_draw_size": float(np.mean([len(d) for *_, d in folds]))},
+        scores=scores)
 
 
 def compare_training_sets(train_sets: Mapping, test=None, *, merged: bool = True,

@@ -8,9 +8,15 @@ over all (run, view) pairs of the object (Tables 2 and 3), affordance-wise S
 is computed per run over all test views and then averaged (Table 4), ROC
 curves are threshold-averaged over runs (Fig. 3, ALGORITHMS.md 2.2).
 
-Per-affordance AUC is defined only where the test set holds both views with
-and without the affordance; those without are listed in `undefined_auc` and
-written as null in the JSON rather than silently dropped or set to 0.5.
+Per-affordance ROC curves and AUCs rank the learner's presence scores
+(`predict_scores`: defined for every affordance, predicted or not), since the
+question they answer is how well one affordance's score sorts the views that
+have it from those that do not; their AUC is exact (`rank_auc`). The same
+on paper 1's confidences, zero wherever an affordance is not inferred, is
+kept beside it (`affordance_confidence_auc`). A per-affordance AUC is defined
+only where the test set holds both views with and without the affordance;
+those without are listed in `undefined_auc` and written as null in the JSON
+rather than silently dropped or set to 0.5.
 """
 from __future__ import annotations
 
@@ -20,10 +26,10 @@ from functools import cached_property
 import numpy as np
 
 from ..corpus import AFFORDANCES
-from .roc import AveragedRoc, average_roc, roc_curve
+from .roc import AveragedRoc, average_roc, rank_auc, roc_curve
 from .similarity import affordance_similarity, similarity
 
-RESULT_VERSION = 1
+RESULT_VERSION = 2
 
 
 @dataclass(eq=False)
@@ -39,6 +45,8 @@ class EvaluationResult:
     Y : (n, T) uint8 ground truth of the test views.
     groups, categories : (n,) str, the object id and category of each test view.
     confidences : (runs, n, T) float in [0, 1], 0 = affordance not predicted.
+    scores : (runs, n, T) presence scores in [0, 1] (`predict_scores`), or None to
+        rank the confidences themselves.
     profiles : dict mapping a label vector (tuple of 0/1) to a name (the categories
         that carry it): the families a prediction can be confused with.
     thresholds : the ROC thresholds (ascending).
@@ -57,6 +65,7 @@ class EvaluationResult:
     negative_rate: str = "fdr"
     info: dict = field(default_factory=dict)
     affordances: tuple = AFFORDANCES
+    scores: np.ndarray | None = None
 
     def __post_init__(self):
         if np.ndim(self.confidences) != 3:
@@ -71,6 +80,9 @@ class EvaluationResult:
             raise ValueError(f"{t} label columns but {len(self.affordances)} affordance names")
         if runs < 1 or n < 1:
             raise ValueError("an evaluation needs at least one run and one test view")
+        if self.scores is not None and np.shape(self.scores) != np.shape(self.confidences):
+            raise ValueError(f"scores {np.shape(self.scores)} do not match the confidences "
+                             f"{np.shape(self.confidences)}")
 
     # ------------------------------------------------------------------ objects
 
@@ -135,16 +147,28 @@ class EvaluationResult:
         """ROC of all pooled (view, affordance) pairs, threshold-averaged over runs."""
         return average_roc([roc_curve(self.Y, c, self.thresholds) for c in self.confidences])
 
-    @cached_property
-    def affordance_roc(self) -> dict:
-        """{affordance: AveragedRoc} for the affordances whose AUC is defined."""
+    def _per_affordance_roc(self, runs: np.ndarray) -> dict:
+        """{affordance: AveragedRoc with exact AUCs} of (runs, n, T) scores, where defined."""
         defined = {}
         for t, name in enumerate(self.affordances):
             column = self.Y[:, t]
             if 0 < column.sum() < len(column):
-                defined[name] = average_roc([roc_curve(column, c[:, t], self.thresholds)
-                                             for c in self.confidences])
+                defined[name] = average_roc([roc_curve(column, r[:, t], self.thresholds)
+                                             for r in runs],
+                                            [rank_auc(column, r[:, t]) for r in runs])
         return defined
+
+    @cached_property
+    def affordance_roc(self) -> dict:
+        """{affordance: AveragedRoc} of the presence scores, for the affordances whose AUC
+        is defined."""
+        return self._per_affordance_roc(self.confidences if self.scores is None else self.scores)
+
+    @cached_property
+    def affordance_confidence_auc(self) -> dict:
+        """{affordance: mean exact AUC over runs} of paper 1's confidences (0 where not
+        inferred), for comparison with `affordance_roc`."""
+        return {a: r.auc_mean for a, r in self._per_affordance_roc(self.confidences).items()}
 
     @property
     def undefined_auc(self) -> list:
@@ -153,8 +177,14 @@ class EvaluationResult:
 
     @property
     def affordance_auc_mean(self) -> float:
-        """Mean AUC over the affordances where it is defined (nan when none is)."""
+        """Mean presence-score AUC over the affordances where it is defined (nan when none is)."""
         aucs = [r.auc_mean for r in self.affordance_roc.values()]
+        return float(np.mean(aucs)) if aucs else float("nan")
+
+    @property
+    def affordance_confidence_auc_mean(self) -> float:
+        """The same mean over `affordance_confidence_auc` (paper 1's confidences)."""
+        aucs = list(self.affordance_confidence_auc.values())
         return float(np.mean(aucs)) if aucs else float("nan")
 
     # ------------------------------------------------------------------ confusion
@@ -187,6 +217,7 @@ class EvaluationResult:
         """JSON-ready dict: the issue's schema plus provenance, ROC curve and confusion."""
         s_aff = self.affordance_similarity
         aff_roc = self.affordance_roc
+        confidence_auc = self.affordance_confidence_auc
         rows, columns, fractions = self.family_confusion
         return {
             "result_version": RESULT_VERSION,
@@ -205,7 +236,8 @@ class EvaluationResult:
             "affordances": {
                 a: {"similarity": float(s_aff[t]),
                     "auc": aff_roc[a].auc_mean if a in aff_roc else None,
-                    "auc_sd": aff_roc[a].auc_sd if a in aff_roc else None}
+                    "auc_sd": aff_roc[a].auc_sd if a in aff_roc else None,
+                    "auc_confidence": confidence_auc.get(a)}
                 for t, a in enumerate(self.affordances)},
             "mean_similarity": self.mean_similarity,
             "mean_affordance_similarity": float(np.mean(s_aff)),
@@ -213,6 +245,7 @@ class EvaluationResult:
             "mean_category_similarity": float(np.mean(list(self.category_similarity.values()))),
             "auc": {"mean": self.roc.auc_mean, "sd": self.roc.auc_sd,
                     "per_affordance_mean": self.affordance_auc_mean,
+                    "per_affordance_confidence_mean": self.affordance_confidence_auc_mean,
                     "undefined_affordances": self.undefined_auc},
             "roc": {"thresholds": self.roc.mean.thresholds.tolist(),
                     "fpr": self.roc.mean.fpr.tolist(), "tpr": self.roc.mean.tpr.tolist()},

@@ -4,6 +4,12 @@ All (sample, affordance) pairs are pooled. At threshold tau a pair is predicted
 positive when its score s >= tau; affordances not inferred have s = 0, so the
 curve jumps from tau -> 0+ straight to (1, 1). Curves of several runs are
 averaged at fixed thresholds (threshold averaging), as in paper 1's Fig. 3.
+
+A curve on a threshold grid cannot rank scores that fall between two grid
+points. That is harmless for paper 1's pooled curve of confidences, but a
+per-affordance curve of presence scores (most of them close to 0) would lose
+the ranking the AUC measures; `rank_auc` is the exact area (the Mann-Whitney
+statistic, ties counting one half) and `average_roc` reports it when given.
 """
 from __future__ import annotations
 
@@ -47,27 +53,58 @@ def roc_curve(y_true, scores, thresholds=DEFAULT_THRESHOLDS) -> RocCurve:
     return RocCurve(thresholds, fpr, tpr)
 
 
+def rank_auc(y_true, scores) -> float:
+    """Exact area under the ROC curve of all pairs: the probability that a random
+    positive scores above a random negative, ties counting one half."""
+    truth = np.asarray(y_true).ravel()
+    scores = np.asarray(scores, dtype=np.float64).ravel()
+    if truth.shape != scores.shape:
+        raise ValueError(f"y_true and scores differ in size: {truth.size} vs {scores.size}")
+    if not np.isin(truth, (0, 1)).all():
+        raise ValueError("y_true must hold only 0 and 1")
+    positives = int(truth.sum())
+    negatives = truth.size - positives
+    if positives == 0 or negatives == 0:
+        raise ValueError("a ROC curve needs both positive and negative pairs")
+    _, inverse, counts = np.unique(scores, return_inverse=True, return_counts=True)
+    midranks = np.cumsum(counts) - (counts - 1) / 2.0      # 1-based average rank per value
+    rank_sum = midranks[inverse][truth == 1].sum()
+    return float((rank_sum - positives * (positives + 1) / 2.0) / (positives * negatives))
+
+
 @dataclass(frozen=True)
 class AveragedRoc:
     mean: RocCurve           # threshold-averaged curve
     runs: list[RocCurve]     # one per run (the grey curves of paper 1's Fig. 3)
+    exact_aucs: tuple | None = None   # rank_auc of each run; None: the curves' areas
+
+    @property
+    def aucs(self) -> list:
+        return list(self.exact_aucs) if self.exact_aucs is not None else [r.auc for r in self.runs]
 
     @property
     def auc_mean(self) -> float:
-        return float(np.mean([r.auc for r in self.runs]))
+        return float(np.mean(self.aucs))
 
     @property
     def auc_sd(self) -> float:
-        return float(np.std([r.auc for r in self.runs]))
+        return float(np.std(self.aucs))
 
 
-def average_roc(curves: list[RocCurve]) -> AveragedRoc:
-    """Mean TPR and FPR at each threshold over runs that share their thresholds."""
+def average_roc(curves: list[RocCurve], exact_aucs=None) -> AveragedRoc:
+    """Mean TPR and FPR at each threshold over runs that share their thresholds.
+
+    exact_aucs : optional `rank_auc` of each run, reported instead of the
+        curves' areas on the threshold grid.
+    """
     if not curves:
         raise ValueError("average_roc needs at least one curve")
     thresholds = curves[0].thresholds
     if any(not np.array_equal(c.thresholds, thresholds) for c in curves):
         raise ValueError("curves must share their thresholds to be threshold-averaged")
+    if exact_aucs is not None and len(exact_aucs) != len(curves):
+        raise ValueError(f"{len(exact_aucs)} exact AUCs for {len(curves)} curves")
     mean = RocCurve(thresholds, np.mean([c.fpr for c in curves], axis=0),
                     np.mean([c.tpr for c in curves], axis=0))
-    return AveragedRoc(mean, list(curves))
+    return AveragedRoc(mean, list(curves),
+                       None if exact_aucs is None else tuple(float(a) for a in exact_aucs))

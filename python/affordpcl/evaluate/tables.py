@@ -72,18 +72,22 @@ def affordance_table(results: dict) -> str:
 
 
 def auc_table(results: dict) -> str:
-    """ROC AUC per scenario: pooled over all (view, affordance) pairs, and per affordance."""
+    """ROC AUC per scenario: pooled over all (view, affordance) pairs of the confidences
+    (paper 1's Fig. 3), per affordance of the presence scores, and the mean per affordance
+    of the confidences."""
     first = next(iter(results.values()))
-    header = ["training", "AUC pooled", *_short(first.affordances), "mean"]
+    header = ["training", "AUC pooled", *_short(first.affordances), "mean", "mean (conf.)"]
     rows = []
     for n, r in results.items():
         per = [f"{r.affordance_roc[a].auc_mean:.2f}" if a in r.affordance_roc else "n/a"
                for a in r.affordances]
         rows.append([n, f"{r.roc.auc_mean:.3f}+-{r.roc.auc_sd:.3f}", *per,
-                     f"{r.affordance_auc_mean:.2f}"])
+                     f"{r.affordance_auc_mean:.3f}", f"{r.affordance_confidence_auc_mean:.3f}"])
     note = ("\n(n/a: the test set has no view with, or none without, the affordance)"
             if any(r.undefined_auc for r in results.values()) else "")
-    return "ROC AUC by training scenario\n" + _render(header, rows) + note
+    return ("ROC AUC by training scenario (pooled: confidences; per affordance: presence "
+            "scores; conf.: the per-affordance mean of the confidences)\n"
+            + _render(header, rows) + note)
 
 
 def all_tables(results: dict) -> str:

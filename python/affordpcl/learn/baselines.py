@@ -69,6 +69,10 @@ class _LabelwiseBaseline(ConfidenceMixin, BaseEstimator, ABC):
             scores[:, self.varying_] = self._positive_probability(X)
         return np.clip(scores, 0.0, 1.0)
 
+    def predict_scores(self, X) -> np.ndarray:
+        """The probabilities of `predict_confidence`: they are already defined for every label."""
+        return self.predict_confidence(X)
+
     @abstractmethod
     def _make(self):
         """The unfitted scikit-learn classifier (each subclass names its own)."""

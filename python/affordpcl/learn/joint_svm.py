@@ -272,6 +272,17 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         p = 1.0 / (1.0 + np.exp(np.clip((z - self.mu_logistic) / self.sigma, -700, 700)))
         return p * inferred
 
+    def predict_scores(self, X) -> np.ndarray:
+        """Presence score of every affordance, (n, T) in (0, 1): eq. 5's logistic (location
+        mu_logistic, scale sigma) of the calibrated raw value gamma_t raw_t + mu_t, which eq. 3
+        fits to the 0/1 scale. Unlike `predict_confidence` it is not zeroed for affordances
+        outside the inferred vector, so it ranks objects by any one affordance. It increases
+        with raw_t where gamma_t > 0, as the least-squares fit gives whenever raw_t and the
+        inferred labels go together; an affordance constant in training gets a constant."""
+        raw, _ = self._predict_parts(X)
+        z = (self.gamma_ * raw + self.mu_ - self.mu_logistic) / self.sigma
+        return 1.0 / (1.0 + np.exp(np.clip(-z, -700, 700)))
+
 
 def _least_squares(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     """(gamma, mu) minimising ||y - gamma x - mu||^2 (P1 eq. 3 with argmin)."""
