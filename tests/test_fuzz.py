@@ -226,8 +226,8 @@ def _check_texlets(t):
     assert t.colors is None or t.colors.shape == (k, 3)
 
 
-def _check_histogram(h, bins):
-    assert h.shape == (bins * bins,) and h.dtype == np.float32
+def _check_histogram(h, bins, blocks=1):
+    assert h.shape == (blocks * bins * bins,) and h.dtype == np.float32
     assert np.isfinite(h).all() and np.all(h >= 0)
     assert abs(float(h.sum()) - 1.0) < 1e-3
 
@@ -366,9 +366,11 @@ def test_fuzz_relation_histogram(data):
         warnings.simplefilter("ignore")
         positions, normals = positions.astype(dtype), normals.astype(dtype)
     bins = data.draw(count(1, 64))
-    result = _call(perception.relation_histogram, positions, normals, bins=bins)
+    convexity = data.draw(st.booleans())
+    result = _call(perception.relation_histogram, positions, normals, bins=bins,
+                   convexity=convexity)
     if result is not None:
-        _check_histogram(result, bins)
+        _check_histogram(result, bins, 2 if convexity else 1)
 
 
 @FUZZ

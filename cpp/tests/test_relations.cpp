@@ -131,14 +131,20 @@ TEST(RelationHistogram, SinglePairIsAtTheMaximumDistance) {
 // that rounding pushes across a bin edge, each worth 2 / pairs of L1.
 TEST(RelationHistogram, InvariantToRotationTranslationAndScale) {
   const TexletSet set = random_texlets(300, 2);
-  const auto reference = histogram(set);
-  std::mt19937 rng(4);
-  for (int trial = 0; trial < 5; ++trial) {
-    const Eigen::Matrix3f r = random_rotation(rng);
-    const Eigen::Vector3f t(0.5f * trial, -1.0f, 2.0f);
-    for (float scale : {1.0f, 0.25f, 3.0f}) {
-      const auto moved = histogram(transformed(set, r, t, scale));
-      EXPECT_LT(l1(reference, moved), 0.01) << "trial " << trial << " scale " << scale;
+  for (bool convexity : {false, true}) {  // the convexity sign is invariant too
+    auto describe = [&](const TexletSet& s) {
+      return relation_histogram(s.positions.data(), s.normals.data(), s.size(), 12, 12, convexity);
+    };
+    const auto reference = describe(set);
+    std::mt19937 rng(4);
+    for (int trial = 0; trial < 5; ++trial) {
+      const Eigen::Matrix3f r = random_rotation(rng);
+      const Eigen::Vector3f t(0.5f * trial, -1.0f, 2.0f);
+      for (float scale : {1.0f, 0.25f, 3.0f}) {
+        const auto moved = describe(transformed(set, r, t, scale));
+        EXPECT_LT(l1(reference, moved), 0.01)
+            << "convexity " << convexity << " trial " << trial << " scale " << scale;
+      }
     }
   }
 }
@@ -224,19 +230,6 @@ TEST(RelationHistogramConvexity, TellsABallFromABowl) {
   // ... the sign of the bulge can: every pair of the ball is convex, none of the bowl.
   EXPECT_NEAR(block_mass(split_histogram(ball), 1), 1.0, 1e-6);
   EXPECT_NEAR(block_mass(split_histogram(bowl), 0), 1.0, 1e-6);
-}
-
-TEST(RelationHistogramConvexity, InvariantToRotationTranslationAndScale) {
-  const TexletSet set = random_texlets(300, 3);
-  const auto reference = split_histogram(set);
-  std::mt19937 rng(5);
-  for (int trial = 0; trial < 5; ++trial) {
-    const Eigen::Matrix3f r = random_rotation(rng);
-    for (float scale : {1.0f, 0.25f, 3.0f}) {
-      const auto moved = split_histogram(transformed(set, r, Eigen::Vector3f(1.0f, 0.5f * trial, -2.0f), scale));
-      EXPECT_LT(l1(reference, moved), 0.01) << "trial " << trial << " scale " << scale;
-    }
-  }
 }
 
 }  // namespace

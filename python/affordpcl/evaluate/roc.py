@@ -35,27 +35,8 @@ class RocCurve:
         return float(np.sum(np.diff(fpr) * (tpr[1:] + tpr[:-1]) / 2))
 
 
-def roc_curve(y_true, scores, thresholds=DEFAULT_THRESHOLDS) -> RocCurve:
-    """ROC of all pooled pairs (any shape, y_true in {0, 1}, scores in [0, 1])."""
-    truth = np.asarray(y_true).ravel()
-    scores = np.asarray(scores, dtype=np.float64).ravel()
-    if truth.shape != scores.shape:
-        raise ValueError(f"y_true and scores differ in size: {truth.size} vs {scores.size}")
-    if not np.isin(truth, (0, 1)).all():
-        raise ValueError("y_true must hold only 0 and 1")
-    positives, negatives = truth.sum(), (1 - truth).sum()
-    if positives == 0 or negatives == 0:
-        raise ValueError("a ROC curve needs both positive and negative pairs")
-    thresholds = np.sort(np.asarray(thresholds, dtype=np.float64))
-    predicted = scores[None, :] >= thresholds[:, None]
-    tpr = (predicted & (truth == 1)).sum(axis=1) / positives
-    fpr = (predicted & (truth == 0)).sum(axis=1) / negatives
-    return RocCurve(thresholds, fpr, tpr)
-
-
-def rank_auc(y_true, scores) -> float:
-    """Exact area under the ROC curve of all pairs: the probability that a random
-    positive scores above a random negative, ties counting one half."""
+def _pairs(y_true, scores) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """(truth, scores) flattened and checked, with the numbers of positives and negatives."""
     truth = np.asarray(y_true).ravel()
     scores = np.asarray(scores, dtype=np.float64).ravel()
     if truth.shape != scores.shape:
@@ -66,6 +47,23 @@ def rank_auc(y_true, scores) -> float:
     negatives = truth.size - positives
     if positives == 0 or negatives == 0:
         raise ValueError("a ROC curve needs both positive and negative pairs")
+    return truth, scores, positives, negatives
+
+
+def roc_curve(y_true, scores, thresholds=DEFAULT_THRESHOLDS) -> RocCurve:
+    """ROC of all pooled pairs (any shape, y_true in {0, 1}, scores in [0, 1])."""
+    truth, scores, positives, negatives = _pairs(y_true, scores)
+    thresholds = np.sort(np.asarray(thresholds, dtype=np.float64))
+    predicted = scores[None, :] >= thresholds[:, None]
+    tpr = (predicted & (truth == 1)).sum(axis=1) / positives
+    fpr = (predicted & (truth == 0)).sum(axis=1) / negatives
+    return RocCurve(thresholds, fpr, tpr)
+
+
+def rank_auc(y_true, scores) -> float:
+    """Exact area under the ROC curve of all pairs: the probability that a random
+    positive scores above a random negative, ties counting one half."""
+    truth, scores, positives, negatives = _pairs(y_true, scores)
     _, inverse, counts = np.unique(scores, return_inverse=True, return_counts=True)
     midranks = np.cumsum(counts) - (counts - 1) / 2.0      # 1-based average rank per value
     rank_sum = midranks[inverse][truth == 1].sum()
