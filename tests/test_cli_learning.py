@@ -157,6 +157,32 @@ def test_evaluate_writes_the_schema_and_the_figures(corpora, tmp_path, capsys):
     assert pngs == ["train_confusion.png", "train_roc.png", "train_roc_per_affordance.png"]
     assert all((plots / p).stat().st_size > 5000 for p in pngs)
     assert "object-wise similarity" in capsys.readouterr().out
+    assert "metric_scale_objects" not in payload        # every test mesh is at metric scale
+
+
+def test_metric_scale_test_objects_are_also_reported_apart(corpora, tmp_path, capsys):
+    """A corpus mixing metric meshes with miniatures marked "metric_scale": false gets a
+    second summary over its metric objects only, consistent with the whole one."""
+    train, _, cache = corpora
+    mixed = write_tiny_corpus(tmp_path / "mixed", sizes=(1.15,))
+    _write_obj(mixed / "mini_box" / "model.obj", *_box(0.04, 0.028, 0.024))
+    labels = json.loads((mixed / "labels.json").read_text())
+    labels["mini_box"] = {"category": "box", "affordances": PICK, "metric_scale": False}
+    (mixed / "labels.json").write_text(json.dumps(labels))
+    js = tmp_path / "eval.json"
+    assert main(["evaluate", "--train-corpus", str(train), "--test-corpus", str(mixed),
+                 "--runs", "2", "--views-per-object", "3", "--per-affordance", "5",
+                 "--json", str(js), "--cache-dir", str(cache), "--no-progress"]) == 0
+    assert "metric-scale test objects only" in capsys.readouterr().out
+    payload = json.loads(js.read_text())
+    metric = payload["metric_scale_objects"]
+    assert set(metric["objects"]) == {"box_0", "cup_0", "blade_0"}
+    assert set(payload["objects"]) == {"box_0", "cup_0", "blade_0", "mini_box"}
+    for object_id, entry in metric["objects"].items():
+        assert entry["similarity"] == pytest.approx(payload["objects"][object_id]["similarity"])
+    assert metric["mean_similarity"] == pytest.approx(
+        np.mean([e["similarity"] for e in metric["objects"].values()]))
+    assert metric["info"]["subset_of"] == payload["name"]
 
 
 def test_a_test_object_the_robot_cannot_see_counts_as_nothing_predicted(corpora, tmp_path,

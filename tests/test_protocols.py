@@ -260,3 +260,15 @@ def test_per_affordance_auc_ranks_the_presence_scores():
     oracle = train_test(views(), views(seed=1), estimator=Oracle, runs=1, progress=False)
     assert oracle.affordance_confidence_auc == {a: r.auc_mean
                                                 for a, r in oracle.affordance_roc.items()}
+
+
+def test_subset_keeps_the_runs_of_the_chosen_objects():
+    result = train_test(views(), views(seed=1, prefix="t"), estimator=Constant, runs=2,
+                        progress=False)
+    chosen = [g for g in result.object_ids if g.startswith("tbowl")]
+    part = result.subset(chosen + ["not_tested"], name="bowls")
+    assert part.name == "bowls" and part.object_ids == chosen and part.runs == 2
+    assert part.object_similarity == {g: result.object_similarity[g] for g in chosen}
+    assert part.mean_similarity == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="none of the given objects"):
+        result.subset(["not_tested"])

@@ -116,15 +116,15 @@ def run(args) -> int:
     print(all_tables(results))
     primary = primary_scenario(results, list(train_corpora))
     best = results[primary]
-    categories = best.category_similarity
     if unseen:
         print(f"not found by the scene pipeline in any view, counted as S = 0 (nothing "
               f"predicted): {', '.join(unseen)}")
-    print(f"{primary}: mean object similarity {_with_unseen(best, unseen):.3f} (mean over "
-          f"{len(categories)} categories {np.mean(list(categories.values())):.3f}), ROC AUC "
-          f"{best.roc.auc_mean:.3f} +- {best.roc.auc_sd:.3f} (pooled), "
-          f"{best.affordance_auc_mean:.3f} (mean per affordance of the presence scores; "
-          f"{best.affordance_confidence_auc_mean:.3f} of the confidences)")
+    print(_summary(primary, best, unseen))
+    tested = next(iter(test_corpus.values())) if test_corpus else \
+        next(iter(train_corpora.values())) if len(train_corpora) == 1 else None
+    metric = _metric_scale_part(best, tested, unseen)
+    if metric is not None:
+        print(_summary(f"{primary}, metric-scale test objects only", *metric))
     if args.plots:
         from ..evaluate.plots import write_plots
 
@@ -137,8 +137,34 @@ def run(args) -> int:
                    "descriptor": args.descriptor,
                    "views_per_object": args.views_per_object,
                    "scenarios": {n: _json_with_unseen(r, unseen) for n, r in results.items()}}
+        if metric is not None:
+            payload["metric_scale_objects"] = _json_with_unseen(*metric)
         write_json(args.json, payload)
     return 0
+
+
+def _summary(name: str, result, unseen) -> str:
+    categories = result.category_similarity
+    return (f"{name}: mean object similarity {_with_unseen(result, unseen):.3f} (mean over "
+            f"{len(categories)} categories {np.mean(list(categories.values())):.3f}), ROC AUC "
+            f"{result.roc.auc_mean:.3f} +- {result.roc.auc_sd:.3f} (pooled), "
+            f"{result.affordance_auc_mean:.3f} (mean per affordance of the presence scores; "
+            f"{result.affordance_confidence_auc_mean:.3f} of the confidences)")
+
+
+def _metric_scale_part(result, corpus, unseen):
+    """(result, unseen) restricted to the tested corpus's objects at metric scale, or None when
+    every object is (or none is). Meshes marked "metric_scale": false keep their file's size,
+    which can be far from the real object's (the shared corpus's KIT scans are 4-5 cm
+    miniatures), and views of a miniature hold few points and texlets: the two parts are worth
+    reading apart."""
+    if corpus is None:
+        return None
+    metric = {o.id for o in corpus if o.metric_scale}
+    if not metric or len(metric) == len(corpus.objects):
+        return None
+    return (result.subset(metric, name=f"{result.name} (metric scale)"),
+            [u for u in unseen if u in metric])
 
 
 def _with_unseen(result, unseen) -> float:

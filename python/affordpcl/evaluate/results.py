@@ -84,6 +84,18 @@ class EvaluationResult:
             raise ValueError(f"scores {np.shape(self.scores)} do not match the confidences "
                              f"{np.shape(self.confidences)}")
 
+    def subset(self, object_ids, name: str | None = None) -> "EvaluationResult":
+        """The same runs restricted to the views of `object_ids` (those not tested are
+        ignored), e.g. the test objects whose meshes are at metric scale."""
+        keep = np.isin(self.groups, [str(g) for g in object_ids])
+        if not keep.any():
+            raise ValueError("none of the given objects is in this evaluation")
+        return EvaluationResult(
+            name or self.name, self.protocol, self.Y[keep], self.groups[keep],
+            self.categories[keep], self.confidences[:, keep], self.profiles, self.thresholds,
+            self.negative_rate, {**self.info, "subset_of": self.name}, self.affordances,
+            None if self.scores is None else self.scores[:, keep])
+
     # ------------------------------------------------------------------ objects
 
     @property
