@@ -169,11 +169,13 @@ def test_metric_scale_test_objects_are_also_reported_apart(corpora, tmp_path, ca
     labels = json.loads((mixed / "labels.json").read_text())
     labels["mini_box"] = {"category": "box", "affordances": PICK, "metric_scale": False}
     (mixed / "labels.json").write_text(json.dumps(labels))
-    js = tmp_path / "eval.json"
+    js, plots = tmp_path / "eval.json", tmp_path / "plots"
     assert main(["evaluate", "--train-corpus", str(train), "--test-corpus", str(mixed),
                  "--runs", "2", "--views-per-object", "3", "--per-affordance", "5",
-                 "--json", str(js), "--cache-dir", str(cache), "--no-progress"]) == 0
+                 "--json", str(js), "--plots", str(plots), "--cache-dir", str(cache),
+                 "--no-progress"]) == 0
     assert "metric-scale test objects only" in capsys.readouterr().out
+    assert (plots / "train_metric_scale_roc_per_affordance.png").stat().st_size > 5000
     payload = json.loads(js.read_text())
     metric = payload["metric_scale_objects"]
     assert set(metric["objects"]) == {"box_0", "cup_0", "blade_0"}

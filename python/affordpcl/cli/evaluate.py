@@ -128,7 +128,8 @@ def run(args) -> int:
     if args.plots:
         from ..evaluate.plots import write_plots
 
-        paths = write_plots(args.plots, results)
+        paths = write_plots(args.plots, results if metric is None else
+                            {**results, metric[0].name: metric[0]})
         print(f"wrote {len(paths)} figures into {args.plots}")
     if args.json:
         payload = {**_json_with_unseen(best, unseen), "primary": primary,
