@@ -15,7 +15,8 @@ One run prints:
     train/test split by object (--test-fraction of the objects held out),
     trained on --compare-size random views of the training objects: fit
     and predict times, mean similarity S over test views (P1 eq. 7, FDR
-    reading), mean object-wise S, mean per-affordance ROC AUC and the AUC of
+    reading), mean object-wise S, mean per-affordance ROC AUC (exact, of the presence
+    scores `predict_scores`) and the AUC of
     all pooled (view, affordance) pairs (ALGORITHMS.md 2.2). Each fit is timed
     once.
 (c) the same, trained on one balanced draw from the training objects (50
@@ -211,11 +212,13 @@ def grouped_split(groups, test_fraction: float, seed: int):
     return np.flatnonzero(~test), np.flatnonzero(test)
 
 
-def metrics(Y, scores, groups) -> dict:
-    from affordpcl.evaluate.roc import roc_curve
+def metrics(Y, scores, presence, groups) -> dict:
+    """S and the pooled AUC of the confidences `scores`; the per-affordance AUC (exact) of the
+    presence scores, as `affordpcl evaluate` reports them."""
+    from affordpcl.evaluate.roc import rank_auc, roc_curve
     from affordpcl.evaluate.similarity import object_similarity, similarity
 
-    per_affordance = [roc_curve(Y[:, t], scores[:, t]).auc for t in range(Y.shape[1])
+    per_affordance = [rank_auc(Y[:, t], presence[:, t]) for t in range(Y.shape[1])
                       if 0 < Y[:, t].sum() < len(Y)]
     return {"S": float(similarity(Y, scores).mean()),
             "object_S": float(np.mean(list(object_similarity(Y, scores, groups).values()))),
@@ -245,8 +248,10 @@ def comparison(views, train, test, selected_params: dict):
         fit_s = time.perf_counter() - start
         start = time.perf_counter()
         scores = model.predict_confidence(views.X[test])
-        rows[name] = {"fit_s": fit_s, "predict_s": time.perf_counter() - start,
-                      **metrics(views.Y[test], scores, views.groups[test])}
+        predict_s = time.perf_counter() - start
+        rows[name] = {"fit_s": fit_s, "predict_s": predict_s,
+                      **metrics(views.Y[test], scores, model.predict_scores(views.X[test]),
+                                views.groups[test])}
         print(f"  {name}: fit {rows[name]['fit_s']:.2f} s, S {rows[name]['S']:.3f}", flush=True)
     info = {"n_train": int(len(train)), "n_test": int(len(test)),
             "n_train_objects": int(len(np.unique(views.groups[train]))),
