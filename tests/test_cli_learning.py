@@ -99,11 +99,13 @@ def test_train_then_predict_round_trip(model_file, corpora, tmp_path, capsys):
     model, extra = load_model(model_file)
     assert extra["corpora"] == ["train"] and extra["training"]["params"]["degree"] == 5
     assert extra["descriptor"] == "relations_convexity"
-    expected = object_predictions(model, segment_objects(scene.points, scene.colors),
-                                  extra["descriptor"])
-    for obj, scores in zip(payload["objects"], expected):
+    expected, presence = object_predictions(
+        model, segment_objects(scene.points, scene.colors), extra["descriptor"])
+    for obj, scores, present in zip(payload["objects"], expected, presence):
         assert obj["confidence"] is not None
         np.testing.assert_allclose([obj["confidence"][a] for a in AFFORDANCES], scores)
+        np.testing.assert_allclose([obj["presence"][a] for a in AFFORDANCES], present)
+        assert all(0 < v < 1 for v in obj["presence"].values())
         assert all(0 <= v <= 1 for v in obj["confidence"].values())
     assert "affordances (confidence)" in printed
 

@@ -33,7 +33,7 @@ _CORPUS_TWIN = {"mug": "pybullet_mug", "duck": "pybullet_duck", "teddy": "pybull
 
 def _predict_affordances(args, segmentation, matches, names) -> tuple[list, dict]:
     """Print each segment's affordances by the built-in model (trained on first use), against
-    the labels of the object it is; returns (scores per segment, S per segment)."""
+    the labels of the object it is; returns (confidences, presence scores, S) per segment."""
     from ..corpus import AFFORDANCES
     from ..corpus.procedural import pybullet_objects
     from ..evaluate import similarity
@@ -47,7 +47,8 @@ def _predict_affordances(args, segmentation, matches, names) -> tuple[list, dict
         f"trained on {extra['training']['n_views']} views of {extra['training']['n_objects']} " \
         f"built-in objects in {time.perf_counter() - start:.0f} s, cached in {extra['path']}"
     print(f"affordances by the JointSVM of the built-in corpus ({how}):")
-    scores = object_predictions(model, segmentation, extra.get("descriptor", "relations"))
+    scores, presence = object_predictions(model, segmentation,
+                                          extra.get("descriptor", "relations"))
     labels = {o.id: o.affordances for o in pybullet_objects.objects()}
     truth_of = {m.predicted_id: names.get(m.truth_id, str(m.truth_id)) for m in matches
                 if m.iou >= 0.5}
@@ -69,7 +70,7 @@ def _predict_affordances(args, segmentation, matches, names) -> tuple[list, dict
         print(f"mean similarity S over the {len(s_of)} recognised objects: "
               f"{np.mean(list(s_of.values())):+.2f} (the mug and the toys are in the built-in "
               f"corpus: this shows the pipeline, the evaluation is `affordpcl evaluate`)")
-    return scores, s_of
+    return scores, presence, s_of
 
 
 def run(args) -> int:
@@ -104,13 +105,13 @@ def run(args) -> int:
     plot_segmentation(args.png, predicted, shape=frame.points.shape[:2], rgb=frame.colors,
                       truth=np.where(truth >= 0, truth, -2))
     print(f"wrote {args.png}")
-    scores, s_of = _predict_affordances(args, segmentation, matches, names)
+    scores, presence, s_of = _predict_affordances(args, segmentation, matches, names)
     if args.json:
         payload = segmentation_json(segmentation)
         payload["truth"] = {"ari": ari, "matches": [
             {"object": names.get(m.truth_id, m.truth_id), "segment": m.predicted_id, "iou": m.iou}
             for m in matches]}
-        payload["affordances"] = prediction_json(segmentation, scores)
+        payload["affordances"] = prediction_json(segmentation, scores, presence)
         for entry in payload["affordances"]:
             entry["similarity"] = s_of.get(entry["index"])
         write_json(args.json, payload)

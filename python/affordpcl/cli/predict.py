@@ -43,8 +43,10 @@ def _descriptor(obj, kind: str):
         return None
 
 
-def object_predictions(model, segmentation, descriptor: str) -> list:
-    """(T,) confidences per segmented object; None for an object without a descriptor.
+def object_predictions(model, segmentation, descriptor: str) -> tuple[list, list]:
+    """(confidences, presence scores): (T,) per segmented object each, None for an object
+    without a descriptor. The confidences are paper 1's (0 = not inferred); the presence
+    scores (`predict_scores`) rank the objects for any one affordance, e.g. a replacement.
 
     descriptor : a name of `perception.DESCRIPTOR_KINDS`, the one the model was
         trained on (its metadata says). It is computed from each object's points
@@ -56,12 +58,12 @@ def object_predictions(model, segmentation, descriptor: str) -> list:
         raise ValueError(f"unknown descriptor {descriptor!r} in the model's metadata")
     rows = [_descriptor(o, descriptor) for o in segmentation.objects]
     described = [k for k, row in enumerate(rows) if row is not None]
-    scores = [None] * len(rows)
+    confidences, presence = [None] * len(rows), [None] * len(rows)
     if described:
         X = np.array([rows[k] for k in described], dtype=np.float64)
-        for k, row in zip(described, model.predict_confidence(X)):
-            scores[k] = row
-    return scores
+        for k, c, p in zip(described, model.predict_confidence(X), model.predict_scores(X)):
+            confidences[k], presence[k] = c, p
+    return confidences, presence
 
 
 def affordance_text(scores, threshold: float) -> str:
@@ -73,16 +75,19 @@ def affordance_text(scores, threshold: float) -> str:
     return ", ".join(f"{a} {s:.2f}" for s, a in listed) or "(none)"
 
 
-def prediction_json(segmentation, scores, threshold: float = 0.0) -> list:
-    """Per object: where it is, its confidences and the affordances above `threshold`."""
+def prediction_json(segmentation, scores, presence, threshold: float = 0.0) -> list:
+    """Per object: where it is, its confidences and presence scores, and the affordances whose
+    confidence is above `threshold`."""
     from ..corpus import AFFORDANCES
 
+    def named(values):
+        return None if values is None else dict(zip(AFFORDANCES, map(float, values)))
+
     return [{"index": k, "centroid": o.centroid.tolist(), "extent": o.extent.tolist(),
-             "n_points": int(len(o.indices)),
-             "confidence": None if s is None else dict(zip(AFFORDANCES, map(float, s))),
+             "n_points": int(len(o.indices)), "confidence": named(s), "presence": named(p),
              "affordances": [] if s is None else [a for a, v in zip(AFFORDANCES, s)
                                                   if v > threshold]}
-            for k, (o, s) in enumerate(zip(segmentation.objects, scores))]
+            for k, (o, s, p) in enumerate(zip(segmentation.objects, scores, presence))]
 
 
 def run(args) -> int:
@@ -95,12 +100,13 @@ def run(args) -> int:
     cloud = load_cloud(args.cloud)
     segmentation = segment_objects(cloud, **pipeline_kwargs(args))
     # Models saved before the descriptor was recorded were all trained on "relations".
-    scores = object_predictions(model, segmentation, extra.get("descriptor", "relations"))
+    scores, presence = object_predictions(model, segmentation, extra.get("descriptor", "relations"))
     print(f"{args.cloud}: {len(segmentation.objects)} objects")
     rows = [[str(k), " ".join(f"{v:+.3f}" for v in o.centroid), affordance_text(s, args.threshold)]
             for k, (o, s) in enumerate(zip(segmentation.objects, scores))]
     print_table(["#", "centroid (m)", "affordances (confidence)"], rows)
     if args.json:
         write_json(args.json, {"model": args.model, "threshold": args.threshold,
-                               "objects": prediction_json(segmentation, scores, args.threshold)})
+                               "objects": prediction_json(segmentation, scores, presence,
+                                                          args.threshold)})
     return 0
