@@ -98,7 +98,8 @@ def run(args) -> int:
         raise ValueError(f"--threshold must be in [0, 1), got {args.threshold}")
     model, extra = load_any_model(args.model, n_jobs=args.jobs, progress=not args.no_progress)
     cloud = load_cloud(args.cloud)
-    segmentation = segment_objects(cloud, **pipeline_kwargs(args))
+    # No descriptors here: object_predictions computes the model's own kind from the points.
+    segmentation = segment_objects(cloud, describe=False, **pipeline_kwargs(args))
     # Models saved before the descriptor was recorded were all trained on "relations".
     scores, presence = object_predictions(model, segmentation, extra.get("descriptor", "relations"))
     print(f"{args.cloud}: {len(segmentation.objects)} objects")

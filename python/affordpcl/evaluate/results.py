@@ -159,28 +159,28 @@ class EvaluationResult:
         """ROC of all pooled (view, affordance) pairs, threshold-averaged over runs."""
         return average_roc([roc_curve(self.Y, c, self.thresholds) for c in self.confidences])
 
-    def _per_affordance_roc(self, runs: np.ndarray) -> dict:
-        """{affordance: AveragedRoc with exact AUCs} of (runs, n, T) scores, where defined."""
-        defined = {}
+    def _defined_columns(self):
+        """(t, name, column of Y) of the affordances whose AUC is defined."""
         for t, name in enumerate(self.affordances):
             column = self.Y[:, t]
             if 0 < column.sum() < len(column):
-                defined[name] = average_roc([roc_curve(column, r[:, t], self.thresholds)
-                                             for r in runs],
-                                            [rank_auc(column, r[:, t]) for r in runs])
-        return defined
+                yield t, name, column
 
     @cached_property
     def affordance_roc(self) -> dict:
-        """{affordance: AveragedRoc} of the presence scores, for the affordances whose AUC
-        is defined."""
-        return self._per_affordance_roc(self.confidences if self.scores is None else self.scores)
+        """{affordance: AveragedRoc, with exact AUCs} of the presence scores, for the
+        affordances whose AUC is defined."""
+        runs = self.confidences if self.scores is None else self.scores
+        return {name: average_roc([roc_curve(column, r[:, t], self.thresholds) for r in runs],
+                                  [rank_auc(column, r[:, t]) for r in runs])
+                for t, name, column in self._defined_columns()}
 
     @cached_property
     def affordance_confidence_auc(self) -> dict:
         """{affordance: mean exact AUC over runs} of paper 1's confidences (0 where not
         inferred), for comparison with `affordance_roc`."""
-        return {a: r.auc_mean for a, r in self._per_affordance_roc(self.confidences).items()}
+        return {name: float(np.mean([rank_auc(column, c[:, t]) for c in self.confidences]))
+                for t, name, column in self._defined_columns()}
 
     @property
     def undefined_auc(self) -> list:
