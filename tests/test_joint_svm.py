@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 from sklearn.base import clone
+from sklearn.datasets import make_multilabel_classification
 from sklearn.exceptions import FitFailedWarning, NotFittedError
+from sklearn.metrics import f1_score
 from sklearn.model_selection import GridSearchCV, GroupKFold
 
 from affordpcl.learn import JointSVM, normalized_polynomial_kernel, select_model
@@ -41,14 +43,27 @@ def _box_qp(Q, C):
     return result.x
 
 
-def test_one_class_solution_solves_the_mmr_dual():
-    X, Y, _ = _data(n_per_class=20)
-    model = JointSVM(nu=0.3, tol=1e-6).fit(X, Y)
-    Xn = X / X.sum(axis=1, keepdims=True)
+#: lambda^2 of docs/algorithms.md section 8.6: the constant coordinate of centred embeddings.
+CONSTANT = 1e-3
+
+
+def _embedding(Y, centred: bool):
+    """psi(y) of docs/algorithms.md section 8.6 with its constant coordinate (centred only),
+    written out independently of the model."""
     signs = 2.0 * Y - 1
-    Q = normalized_polynomial_kernel(Xn, Xn, degree=model.degree, coef0=model.coef0) * (
-        signs @ signs.T / Y.shape[1]
-    )
+    offset = signs.mean(axis=0) if centred else 0.0
+    psi = (signs - offset) / np.sqrt(Y.shape[1])
+    return np.hstack([psi, np.full((len(Y), 1), np.sqrt(CONSTANT))]) if centred else psi
+
+
+@pytest.mark.parametrize("embedding", ["centred", "paper"])
+def test_one_class_solution_solves_the_mmr_dual(embedding):
+    X, Y, _ = _data(n_per_class=20)
+    model = JointSVM(nu=0.3, tol=1e-6, embedding=embedding).fit(X, Y)
+    Xn = X / X.sum(axis=1, keepdims=True)
+    psi = _embedding(Y, embedding == "centred")
+    Kx = normalized_polynomial_kernel(Xn, Xn, degree=model.degree_, coef0=model.coef0)
+    Q = Kx * (psi @ psi.T)
     beta = np.zeros(len(X))
     beta[model.support_] = model.dual_coef_
     assert np.all(beta >= -1e-9) and np.all(beta <= model.C_ + 1e-9)
@@ -59,6 +74,43 @@ def test_one_class_solution_solves_the_mmr_dual():
     assert gradient[beta <= 1e-6].min() > -1e-3  # at the lower bound
     reference = _box_qp(Q, model.C_)
     assert _dual_objective(beta, Q) == pytest.approx(_dual_objective(reference, Q), rel=1e-4)
+
+
+def test_centred_mmr_matches_its_primal_with_explicit_features():
+    """With the cosine kernel (degree 1) the feature map is explicit, phi(x) = x / |x|, so
+    the primal min 1/2 |W|^2 + C sum max(0, 1 - <psi(y_i), W phi(x_i)>) can be evaluated at
+    the model's W = sum_i b_i psi(y_i) phi(x_i)': strong duality makes it equal the dual's
+    optimum, and raw(x) must be W phi(x)."""
+    X, Y, _ = _data(n_per_class=15)
+    model = JointSVM(degree=1, nu=0.3, tol=1e-8).fit(X, Y)
+    phi = X / np.linalg.norm(X, axis=1, keepdims=True)
+    psi = _embedding(Y, centred=True)
+    beta = np.zeros(len(X))
+    beta[model.support_] = model.dual_coef_
+    W = (beta[:, None] * psi).T @ phi  # (T + 1, d): the last row is the constant coordinate's
+    margins = np.einsum("it,it->i", psi, phi @ W.T)
+    primal = 0.5 * np.sum(W**2) + model.C_ * np.maximum(0, 1 - margins).sum()
+    dual = _dual_objective(beta, (phi @ phi.T) * (psi @ psi.T))
+    assert primal == pytest.approx(dual, rel=1e-3)
+    np.testing.assert_allclose(model.decision_function(X), phi @ W[:-1].T, atol=1e-10)
+
+
+def test_centring_lets_rare_labels_be_inferred():
+    """11 labels, each on 20-40 % of the samples, 3 per sample on average: with the paper's
+    embedding (no offset) every prediction is pulled towards the absent side of every label,
+    so few are inferred; the centred embedding predicts the deviation from the mean label
+    vector. Measured at seed 0: micro-F1 0.40 against 0.15, recall 0.27 against 0.08."""
+    X, Y = make_multilabel_classification(
+        n_samples=1500, n_features=144, n_classes=11, n_labels=3, random_state=0
+    )
+    f1, recall = {}, {}
+    for embedding in ("centred", "paper"):
+        model = JointSVM(degree=3, embedding=embedding, threshold=0.5).fit(X[:1000], Y[:1000])
+        inferred = model.predict_inferred(X[1000:])
+        f1[embedding] = f1_score(Y[1000:], inferred, average="micro")
+        recall[embedding] = inferred[Y[1000:] == 1].mean()
+    assert f1["centred"] > f1["paper"] + 0.15
+    assert recall["centred"] > 2 * recall["paper"]
 
 
 def test_learns_label_vectors_of_new_samples():

@@ -30,10 +30,14 @@ def small_blocks(monkeypatch):
     monkeypatch.setattr(kernels, "_BLOCK_ELEMENTS", 1000)
 
 
-def _reference_q(X, Y, degree, coef0, output=None):
+def _reference_q(X, Y, degree, coef0, output=None, *, centred=True):
+    """Q written out; centred (the default embedding): the output kernel centred over the
+    samples (H K H) plus the constant coordinate's lambda^2 (docs/algorithms.md 8.6)."""
     Xn = X / X.sum(axis=1, keepdims=True)
     S = 2.0 * Y - 1
-    Ky = S @ S.T / Y.shape[1] if output is None else output(S, S)
+    K = S @ S.T / Y.shape[1] if output is None else output(S, S)
+    H = np.eye(len(Y)) - 1.0 / len(Y)
+    Ky = H @ K @ H + 1e-3 if centred else K
     return normalized_polynomial_kernel(Xn, Xn, degree=degree, coef0=coef0) * Ky
 
 
@@ -61,7 +65,8 @@ def test_blocked_q_equals_the_reference(small_blocks, degree, coef0):
     if coef0 < 0:
         assert (Xn @ Xn.T + coef0).min() < 0
     assert Q.dtype == np.float64 and Q.flags.c_contiguous  # what OneClassSVM takes uncopied
-    np.testing.assert_allclose(Q, _reference_q(X, Y, degree, coef0), rtol=1e-12, atol=1e-14)
+    reference = _reference_q(X, Y, degree, coef0, centred=False)
+    np.testing.assert_allclose(Q, reference, rtol=1e-12, atol=1e-14)
 
 
 def test_signed_power_of_negative_values():
@@ -85,7 +90,7 @@ def test_scaled_fit_matches_the_one_class_reference(small_blocks, output_kernel)
     X, Y, _ = _views(300, seed=2)
     model = JointSVM(nu=0.3, tol=1e-8, output_kernel=output_kernel).fit(X, Y)
     solver = OneClassSVM(kernel="precomputed", nu=0.3, tol=1e-8).fit(
-        _reference_q(X, Y, model.degree, model.coef0, output_kernel)
+        _reference_q(X, Y, model.degree_, model.coef0, output_kernel)
     )
     beta = np.zeros(len(X))
     beta[solver.support_] = solver.dual_coef_[0] / solver.offset_[0]
@@ -94,8 +99,9 @@ def test_scaled_fit_matches_the_one_class_reference(small_blocks, output_kernel)
     np.testing.assert_allclose(ours, beta, atol=1e-5 * beta.max())  # within solver tolerance
     # Predictions: the reference raw(x) = sum_i b_i psi(y_i) k(x_i, x) over all samples.
     Xn = X / X.sum(axis=1, keepdims=True)
-    raw = normalized_polynomial_kernel(Xn, Xn, degree=model.degree, coef0=model.coef0) @ (
-        beta[:, None] * (2.0 * Y - 1) / np.sqrt(T)
+    signs = 2.0 * Y - 1
+    raw = normalized_polynomial_kernel(Xn, Xn, degree=model.degree_, coef0=model.coef0) @ (
+        beta[:, None] * (signs - signs.mean(axis=0)) / np.sqrt(T)
     )
     np.testing.assert_allclose(model.decision_function(X), raw, atol=1e-5 * np.abs(raw).max())
 
@@ -103,7 +109,7 @@ def test_scaled_fit_matches_the_one_class_reference(small_blocks, output_kernel)
 def test_kkt_conditions_of_the_mmr_dual():
     X, Y, _ = _views(800, seed=3)
     model = JointSVM(nu=0.2, tol=1e-6).fit(X, Y)
-    Q = _reference_q(X, Y, model.degree, model.coef0)
+    Q = _reference_q(X, Y, model.degree_, model.coef0)
     beta = np.zeros(len(X))
     beta[model.support_] = model.dual_coef_
     C, eps = model.C_, 1e-6 * model.C_

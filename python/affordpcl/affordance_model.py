@@ -46,7 +46,7 @@ __all__ = [
 
 BUILTIN = "builtin"
 #: Bump when `fit_views` or the built-in model's recipe changes what is trained.
-RECIPE_VERSION = 4
+RECIPE_VERSION = 5
 BUILTIN_OBJECTS_PER_FAMILY = 6
 BUILTIN_VIEWS_PER_OBJECT = 10
 #: The descriptor of model files written before the descriptor was recorded in them.
@@ -221,8 +221,14 @@ def fit_views(
         if per_affordance is None
         else balanced_draw(Y, per_affordance=per_affordance, seed=seed + 1)
     )
-    model = JointSVM(**params).fit(X[rows], Y[rows])
-    info.update(params=model.get_params(), n_fit_views=len(rows))
+    # By object, so that the ROC threshold's held-out folds hold out whole objects.
+    model = JointSVM(**params).fit(X[rows], Y[rows], groups=groups[rows])
+    info.update(
+        params=model.get_params(),
+        n_fit_views=len(rows),
+        degree=model.degree_,
+        threshold=model.threshold_,
+    )
     return model, info
 
 

@@ -12,6 +12,7 @@ the JointSVM and the baselines cannot drift apart: `predict(X, threshold)` and
 from __future__ import annotations
 
 import numpy as np
+from sklearn.utils.validation import check_is_fitted
 
 
 class ConfidenceMixin:
@@ -23,13 +24,20 @@ class ConfidenceMixin:
         if not 0 <= threshold <= 1:
             raise ValueError(f"threshold must be in [0, 1], got {threshold!r}")
         scores = self.predict_confidence(X)
-        return ((scores >= threshold) & (scores > 0)).astype(np.int8)
+        return ((scores >= threshold) & (scores > 0)).astype(np.int64)
 
-    def score(self, X, Y) -> float:
-        """Mean similarity S (P1 eq. 7, false-discovery reading) of the confidences against Y."""
+    def score(self, X, y) -> float:
+        """Mean similarity S (P1 eq. 7, false-discovery reading) of the confidences against
+        the 0/1 label matrix y."""
         from ..evaluate.similarity import similarity
 
-        return float(similarity(Y, self.predict_confidence(X)).mean())
+        return float(similarity(y, self.predict_confidence(X)).mean())
+
+    @property
+    def classes_(self) -> list:
+        """scikit-learn's multi-label convention: the classes [0, 1] of every label column."""
+        check_is_fitted(self, "n_labels_")
+        return [np.array([0, 1]) for _ in range(self.n_labels_)]
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
@@ -37,4 +45,7 @@ class ConfidenceMixin:
         tags.target_tags.single_output = False
         tags.target_tags.required = True
         tags.input_tags.positive_only = True
+        if tags.classifier_tags is not None:  # a ClassifierMixin learner: 0/1 label columns
+            tags.classifier_tags.multi_class = False
+            tags.classifier_tags.multi_label = True
         return tags

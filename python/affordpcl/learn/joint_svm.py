@@ -2,18 +2,26 @@
 
 Implements docs/algorithms.md sections 8-9 (our notation):
 
-* Labels y in {-1, +1}^T are embedded as psi(y) = y / sqrt(T); the input kernel
-  is the cosine-normalised polynomial kernel of L1-normalised histograms.
+* Labels y in {0, 1}^T become signs s = 2y - 1, embedded as psi(y) = (s - m) / sqrt(T).
+  m is the mean sign vector of the training set ("centred", the default) or 0 (the paper's
+  embedding, "paper"). The MMR has no offset: every prediction is a combination of training
+  embeddings, so with m = 0 a label that most training views lack is pulled towards "absent"
+  everywhere and rare labels are never inferred. Centring is the offset the output space
+  needs (section 8.6 derives it): the model predicts the deviation from the mean label vector.
+* The input kernel is the cosine-normalised polynomial kernel of L1-normalised histograms.
 * The MMR dual  max sum(b) - 1/2 b' Q b,  0 <= b <= C,  Q = Kx * Ky  is solved
   with LIBSVM's one-class solver (scikit-learn's OneClassSVM on the precomputed
   Q): its alpha and offset rho give b = alpha / rho, with C = 1 / rho(nu). So
-  nu in (0, 1] is the regularisation parameter that cross-validation tunes.
-* raw(x) = sum_i b_i psi(y_i) k(x_i, x)  (P1 eq. 1); the inferred label vector
-  is the training label vector with the highest joint score (eq. 2).
+  nu in (0, 1) is the regularisation parameter that cross-validation tunes.
+* raw(x) = sum_i b_i psi(y_i) k(x_i, x)  (P1 eq. 1) predicts psi(y); the inferred label
+  vector is the training label vector whose embedding is nearest to it (eq. 2: with the
+  paper's embedding every candidate has norm 1 and nearest is eq. 2's argmax exactly).
 * Confidences (eqs. 3-6): an affine map gamma raw + mu is fitted by least
   squares (the paper's argmax is an argmin) to the inferred 0/1 vectors; the
   residual eta is turned into a probability by a logistic CDF; the output is
   s_t = p_t * u_t(y_inf), zero for affordances not inferred.
+* threshold_: the confidence threshold of `predict`, chosen on the ROC of out-of-fold
+  confidences (paper 1 reads 0.03 off Fig. 3e), or given.
 
 Scale (times and memory at up to 20,000 views: benchmarks/README.md,
 "Learning"): Q is built block by block in one float64
@@ -24,46 +32,59 @@ iterations, each O(n). Predictions, including the in-sample ones the
 calibration needs, are kernels against the support vectors only, in row blocks.
 
 Each ambiguity of the paper is a constructor flag; the defaults are the
-documented choices (docs/algorithms.md: closeness confidences, in-sample
-calibration, one gamma and mu per affordance).
+documented choices (docs/algorithms.md: centred embedding, closeness confidences,
+in-sample calibration, one gamma and mu per affordance, threshold from the ROC).
 """
 
 from __future__ import annotations
 
+from numbers import Integral, Real
+
 import numpy as np
-from sklearn.base import BaseEstimator
+from sklearn.base import BaseEstimator, ClassifierMixin, _fit_context
 from sklearn.model_selection import GroupKFold, KFold
 from sklearn.svm import OneClassSVM
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.validation import check_is_fitted
 
 from ._confidence_api import ConfidenceMixin
 from ._inputs import prediction_data, training_data
-from .kernels import joint_gram, kernel_blocks
+from .kernels import auto_degree, joint_gram, kernel_blocks
+from .threshold import roc_threshold
 
-_CONFIDENCE_MODES = ("closeness", "one_sided", "literal")
-_CALIBRATIONS = ("scalar", "per_affordance")
-_CALIBRATION_SOURCES = ("in_sample", "out_of_fold")
-_DECODINGS = ("candidates", "hypercube")
-_BIASES = ("none", "median")
+#: The squared constant coordinate lambda^2 appended to every centred label embedding
+#: (docs/algorithms.md section 8.6); small, so that it only matters where rho would be <= 0.
+OUTPUT_CONSTANT = 1e-3
 
 
-class JointSVM(ConfidenceMixin, BaseEstimator):
+class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
     """Multi-label JointSVM (MMR) with per-label confidences (paper 1, section 3.2).
 
-    Parameters
+    Parameters (keyword-only)
     ----------
-    degree, coef0 : float, default 20 and 0 (chosen on the built-in corpus: docs/decisions.md)
-        Polynomial input kernel (<x, x'> + coef0)^degree, cosine-normalised. For
-        L1-normalised 144-bin histograms <x, x'> is about 0.01-0.02, so coef0 = 1
-        flattens the normalised kernel to 0.89-1.00 (1st-99th percentile on the
-        shared corpus' views) and the model predicts the majority label vector;
-        coef0 = 0 (the cosine to the power d) spreads it over 0.01-0.85.
-    nu : float in (0, 1], default 0.2
+    degree : "auto" (default) or float > 0
+        Degree d of the cosine-normalised polynomial input kernel k = kappa^d, where kappa
+        is the normalised kernel of degree 1. "auto" scales it to the data, as
+        scikit-learn's gamma="scale" does for the RBF kernel: d is chosen so that a
+        training view's 10th nearest neighbour (among other objects' views when fit gets
+        groups) gets kernel value AUTO_NEIGHBOUR_KERNEL (0.2) at the median
+        (docs/algorithms.md section 8.8); the fitted degree_ is it. Our histograms'
+        neighbours are close (kappa ~ 0.9: d ~ 15-26), generic count data's far
+        (kappa ~ 0.46: d ~ 2).
+    coef0 : float >= 0, default 0
+        Offset of the polynomial kernel (<x, x'> + coef0)^degree. For L1-normalised
+        144-bin histograms <x, x'> is about 0.01-0.02, so coef0 = 1 flattens the
+        normalised kernel to 0.89-1.00 (1st-99th percentile on the shared corpus'
+        views) and the model predicts the majority label vector.
+    nu : float in (0, 1), default 0.5
         LIBSVM one-class nu; the MMR box bound is C = 1 / rho(nu) (large nu, small C).
+    embedding : "centred" (default) or "paper"
+        psi(y) = (s - m) / sqrt(T) with m the training mean of the signs s = 2y - 1, or m = 0.
     output_kernel : callable or None
-        K(Y1, Y2) on {-1, +1} label matrices returning a PSD (n1, n2) matrix; None
-        is the linear kernel <psi(y), psi(y')>.
-    decoding : "candidates" (paper: argmax over the training label vectors) or
-        "hypercube" (componentwise sign of raw; linear output kernel only).
+        K(S1, S2) on {-1, +1} sign matrices returning a PSD (n1, n2) matrix; None
+        is the linear kernel <s, s'> / T. "centred" centres it on the training set.
+    decoding : "candidates" (paper: the training label vector nearest to raw) or
+        "hypercube" (the nearest vertex of {-1, +1}^T: componentwise; linear output kernel only).
     bias : "none" (default) or "median" (post-hoc median bias added to raw).
     confidence_mode : "closeness" (default), "one_sided" or "literal"
         (docs/algorithms.md section 9.3).
@@ -72,25 +93,56 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         (the paper's one gamma, mu).
     calibration_source : "in_sample" (paper) or "out_of_fold" (k-fold, by group when
         fit gets groups).
-    n_calibration_folds : int, default 5
+    threshold : "roc" (default) or a float in [0, 1]
+        The confidence threshold of `predict`: "roc" picks it on the ROC of out-of-fold
+        confidences (largest TPR - FPR; section 9.6), which costs n_calibration_folds more
+        fits; a number is used as given.
+    n_calibration_folds : int >= 2, default 5; folds for out-of-fold calibration and "roc".
     tol : float, default 1e-3; LIBSVM stopping tolerance.
     cache_size : float, default 500 (MB); LIBSVM kernel cache.
     shrinking : bool, default True; LIBSVM's shrinking heuristic.
 
     Attributes
     ----------
+    degree_ : float, the kernel degree used (the given one, or the "auto" choice).
     support_ : (n_sv,) indices of the support vectors; dual_coef_ their b.
     C_ : float, the MMR box bound 1 / rho that nu gave.
     candidates_ : (n_candidates, T) the distinct training label vectors, sorted.
+    label_mean_ : (T,) the mean sign vector m of the embedding (zeros for "paper").
+    candidate_gram_ : (n_candidates, n_candidates) output Gram of the candidates (centred).
+    support_codes_ : (n_sv,) each support vector's index into candidates_.
     gamma_, mu_ : (T,) calibration of eq. 3; bias_ : (T,) added to raw.
+    threshold_ : float, the confidence threshold `predict` applies.
     n_iter_ : int, LIBSVM iterations.
     """
 
+    _parameter_constraints: dict = {
+        "degree": [StrOptions({"auto"}), Interval(Real, 0, None, closed="neither")],
+        "coef0": [Interval(Real, 0, None, closed="left")],
+        "nu": [Interval(Real, 0, 1, closed="neither")],
+        "embedding": [StrOptions({"centred", "paper"})],
+        "output_kernel": [callable, None],
+        "decoding": [StrOptions({"candidates", "hypercube"})],
+        "bias": [StrOptions({"none", "median"})],
+        "confidence_mode": [StrOptions({"closeness", "one_sided", "literal"})],
+        "mu_logistic": [Interval(Real, None, None, closed="neither")],
+        "sigma": [Interval(Real, 0, None, closed="neither")],
+        "calibration": [StrOptions({"scalar", "per_affordance"})],
+        "calibration_source": [StrOptions({"in_sample", "out_of_fold"})],
+        "threshold": [StrOptions({"roc"}), Interval(Real, 0, 1, closed="both")],
+        "n_calibration_folds": [Interval(Integral, 2, None, closed="left")],
+        "tol": [Interval(Real, 0, None, closed="neither")],
+        "cache_size": [Interval(Real, 0, None, closed="neither")],
+        "shrinking": ["boolean"],
+    }
+
     def __init__(
         self,
-        degree=20.0,
+        *,
+        degree="auto",
         coef0=0.0,
-        nu=0.2,
+        nu=0.5,
+        embedding="centred",
         output_kernel=None,
         decoding="candidates",
         bias="none",
@@ -99,6 +151,7 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         sigma=0.1,
         calibration="per_affordance",
         calibration_source="in_sample",
+        threshold="roc",
         n_calibration_folds=5,
         tol=1e-3,
         cache_size=500,
@@ -107,6 +160,7 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         self.degree = degree
         self.coef0 = coef0
         self.nu = nu
+        self.embedding = embedding
         self.output_kernel = output_kernel
         self.decoding = decoding
         self.bias = bias
@@ -115,74 +169,91 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         self.sigma = sigma
         self.calibration = calibration
         self.calibration_source = calibration_source
+        self.threshold = threshold
         self.n_calibration_folds = n_calibration_folds
         self.tol = tol
         self.cache_size = cache_size
         self.shrinking = shrinking
 
-    # ------------------------------------------------------------------ checks
+    # ------------------------------------------------------------------ output space
 
-    def _check_params(self):
-        for name, value, options in (
-            ("decoding", self.decoding, _DECODINGS),
-            ("bias", self.bias, _BIASES),
-            ("confidence_mode", self.confidence_mode, _CONFIDENCE_MODES),
-            ("calibration", self.calibration, _CALIBRATIONS),
-            ("calibration_source", self.calibration_source, _CALIBRATION_SOURCES),
-        ):
-            if value not in options:
-                raise ValueError(f"{name} must be one of {options}, got {value!r}")
-        if not 0 < self.nu <= 1:
-            raise ValueError(f"nu must be in (0, 1], got {self.nu!r}")
-        if not self.degree > 0:
-            raise ValueError(f"degree must be > 0, got {self.degree!r}")
-        if not self.sigma > 0:
-            raise ValueError(f"sigma must be > 0, got {self.sigma!r}")
-        if self.decoding == "hypercube" and self.output_kernel is not None:
-            raise ValueError("decoding='hypercube' needs the linear output kernel")
-        if int(self.n_calibration_folds) < 2:
-            raise ValueError("n_calibration_folds must be >= 2")
-
-    def _output_gram(self, Y1: np.ndarray, Y2: np.ndarray) -> np.ndarray:
-        """Output kernel on {-1, +1} label matrices."""
+    def _output_gram(self, S1: np.ndarray, S2: np.ndarray) -> np.ndarray:
+        """The output kernel on {-1, +1} sign matrices, before centring."""
         if self.output_kernel is None:
-            return (Y1 @ Y2.T) / Y1.shape[1]
-        gram = np.asarray(self.output_kernel(Y1, Y2), dtype=np.float64)
-        if gram.shape != (len(Y1), len(Y2)):
+            return (S1 @ S2.T) / S1.shape[1]
+        gram = np.asarray(self.output_kernel(S1, S2), dtype=np.float64)
+        if gram.shape != (len(S1), len(S2)):
             raise ValueError(
-                f"output_kernel returned shape {gram.shape}, expected {(len(Y1), len(Y2))}"
+                f"output_kernel returned shape {gram.shape}, expected {(len(S1), len(S2))}"
             )
         return gram
 
+    def _set_output_space(self, Y: np.ndarray) -> np.ndarray:
+        """candidates_, label_mean_ and the centred output Gram of the candidates
+        (docs/algorithms.md section 8.6); returns each sample's candidate index."""
+        self.candidates_, codes = np.unique(Y, axis=0, return_inverse=True)
+        codes = codes.reshape(-1)
+        signs = 2.0 * self.candidates_ - 1.0
+        gram = self._output_gram(signs, signs)
+        if self.embedding == "centred":
+            # Centring in the output feature space: phi(y) - mean_i phi(y_i), with the
+            # training mean taken over samples, i.e. weighted by how often each candidate occurs.
+            weights = np.bincount(codes, minlength=len(signs)) / len(codes)
+            mean_row = gram @ weights
+            gram = gram - mean_row[:, None] - mean_row[None, :] + weights @ mean_row
+            # Centred embeddings sum to zero over the training set, which can put the origin in
+            # the convex hull of the joint features, where the one-class solver finds no
+            # rho > 0 for any nu. A constant coordinate in every embedding keeps it out (section
+            # 8.6: with Kx >= 0 the hull then has no point at the origin); being the same for
+            # every candidate, it changes no decoding.
+            gram += OUTPUT_CONSTANT
+            self.label_mean_ = weights @ signs
+        else:
+            self.label_mean_ = np.zeros(Y.shape[1])
+        self.candidate_gram_ = gram
+        return codes
+
+    def _embedding(self, signs: np.ndarray) -> np.ndarray:
+        """psi of sign vectors under the linear output kernel, (n, T)."""
+        return (signs - self.label_mean_) / np.sqrt(self.n_labels_)
+
     # ------------------------------------------------------------------ fit
 
+    @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, Y, groups=None):
         """Fit on descriptors X (n, d) and binary label matrix Y (n, T) in {0, 1}.
 
-        groups : optional object ids, used by calibration_source="out_of_fold".
+        groups : optional object ids; out-of-fold calibration and the ROC threshold then
+            hold out whole objects (GroupKFold), as an unseen object would be.
         """
-        self._check_params()
+        if self.decoding == "hypercube" and self.output_kernel is not None:
+            raise ValueError("decoding='hypercube' needs the linear output kernel")
         X, Y = training_data(self, X, Y)
-        if self.calibration_source == "in_sample":
-            raw, inferred = self._fit_model(X, Y, in_sample=True)
+        if groups is not None and np.shape(groups) != (len(X),):
+            raise ValueError("groups must have one entry per sample")
+        self.degree_ = (
+            auto_degree(X, coef0=self.coef0, groups=groups)
+            if self.degree == "auto"
+            else float(self.degree)
+        )
+        held_out = None
+        if self.calibration_source == "out_of_fold" or self.threshold == "roc":
+            held_out = self._out_of_fold(X, Y, groups)
+        out_of_fold = self.calibration_source == "out_of_fold"
+        in_sample = self._fit_model(X, Y, in_sample=not out_of_fold)
+        self._fit_calibration(*(held_out if out_of_fold else in_sample))
+        if self.threshold == "roc":
+            self.threshold_ = roc_threshold(Y, self._confidence(*held_out))
         else:
-            self._fit_model(X, Y, in_sample=False)
-            raw, inferred = self._out_of_fold(X, Y, groups)
-        self._fit_calibration(raw, inferred)
+            self.threshold_ = float(self.threshold)
         return self
 
     def _fit_model(self, X: np.ndarray, Y: np.ndarray, *, in_sample: bool):
         """Solve the MMR dual on L1-normalised X; return the in-sample (raw, inferred)
         when asked or when the median bias needs them (computed once for both)."""
-        self.candidates_, codes = np.unique(Y, axis=0, return_inverse=True)
-        candidate_signs = 2.0 * self.candidates_ - 1.0
-        Q = joint_gram(
-            X,
-            codes.reshape(-1),
-            self._output_gram(candidate_signs, candidate_signs),
-            degree=self.degree,
-            coef0=self.coef0,
-        )
+        self.n_labels_ = Y.shape[1]
+        codes = self._set_output_space(Y)
+        Q = joint_gram(X, codes, self.candidate_gram_, degree=self.degree_, coef0=self.coef0)
         solver = OneClassSVM(
             kernel="precomputed",
             nu=self.nu,
@@ -200,7 +271,7 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
                 f"nu={self.nu}: the training views' joint features are not "
                 "separable from the origin (near-identical descriptors with "
                 "conflicting label vectors?), so the MMR bound C = 1/rho is "
-                "infinite; raise nu or the kernel degree"
+                "infinite; lower nu or raise the kernel degree"
             )
         support = solver.support_
         self.support_ = support
@@ -208,32 +279,31 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         self.C_ = 1.0 / rho
         self.n_iter_ = int(solver.n_iter_)
         self.support_inputs_ = X[support]
-        self.support_signs_ = 2.0 * Y[support] - 1.0
-        self.n_labels_ = Y.shape[1]
+        self.support_codes_ = codes[support]
         self.bias_ = np.zeros(self.n_labels_)
         if self.bias == "none" and not in_sample:
             return None
-        raw, kernel_scores = self._raw_and_scores(X)
+        raw, joint_scores = self._raw_and_scores(X)
         if self.bias == "median":
-            psi = (2.0 * Y - 1.0) / np.sqrt(self.n_labels_)
+            psi = self._embedding(2.0 * Y - 1.0)
             self.bias_ = np.median(psi - raw, axis=0)
             raw += self.bias_
-        return raw, self._decode(raw, kernel_scores)
+        return raw, self._decode(raw, joint_scores)
 
     def _raw_and_scores(self, X: np.ndarray):
         """raw(x) (P1 eq. 1, (n, T), with bias_) and, for a user output kernel, the joint
-        scores f(x, y) of the candidates ((n, n_candidates); None for the linear kernel,
-        whose scores follow from raw). Kernels against the support vectors, in row blocks."""
-        weights = self.dual_coef_[:, None] * self.support_signs_ / np.sqrt(self.n_labels_)
+        scores f(x, c) = sum_i b_i Ky(y_i, c) k(x_i, x) of the candidates ((n, n_candidates);
+        None for the linear kernel, whose scores follow from raw). Kernels against the
+        support vectors, in row blocks."""
+        support_psi = self._embedding(2.0 * self.candidates_[self.support_codes_] - 1.0)
+        weights = self.dual_coef_[:, None] * support_psi
         raw = np.empty((len(X), self.n_labels_))
         joint = None
         if self.output_kernel is not None:
-            candidate_weights = self.dual_coef_[:, None] * self._output_gram(
-                self.support_signs_, 2.0 * self.candidates_ - 1.0
-            )
+            candidate_weights = self.dual_coef_[:, None] * self.candidate_gram_[self.support_codes_]
             joint = np.empty((len(X), len(self.candidates_)))
         for rows, block in kernel_blocks(
-            X, self.support_inputs_, degree=self.degree, coef0=self.coef0
+            X, self.support_inputs_, degree=self.degree_, coef0=self.coef0
         ):
             raw[rows] = block @ weights
             if joint is not None:
@@ -242,12 +312,15 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         return raw, joint
 
     def _decode(self, raw: np.ndarray, joint_scores) -> np.ndarray:
-        """Inferred 0/1 label vectors (P1 eq. 2)."""
+        """Inferred 0/1 label vectors (P1 eq. 2): the candidate whose embedding is nearest
+        to the prediction, argmax_c f(x, c) - Ky(c, c) / 2."""
         if self.decoding == "hypercube":
-            return (raw > 0).astype(np.int8)
+            # The nearest vertex, componentwise: s_t = sign(m_t + sqrt(T) raw_t).
+            return (self.label_mean_ + np.sqrt(self.n_labels_) * raw > 0).astype(np.int8)
         if joint_scores is None:
-            joint_scores = raw @ (2.0 * self.candidates_ - 1.0).T
-        return self.candidates_[np.argmax(joint_scores, axis=1)]  # ties: first candidate
+            joint_scores = raw @ self._embedding(2.0 * self.candidates_ - 1.0).T
+        nearest = joint_scores - 0.5 * np.diag(self.candidate_gram_)
+        return self.candidates_[np.argmax(nearest, axis=1)]  # ties: first candidate
 
     def _fit_calibration(self, raw: np.ndarray, inferred: np.ndarray) -> None:
         """gamma, mu of P1 eq. 3 (least squares) from in-sample or out-of-fold predictions."""
@@ -265,22 +338,23 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         folds = int(self.n_calibration_folds)
         if groups is not None:
             groups = np.asarray(groups)
-            if len(groups) != len(X):
-                raise ValueError("groups must have one entry per sample")
             folds = min(folds, len(np.unique(groups)))
             if folds < 2:
-                raise ValueError("out_of_fold calibration needs at least 2 groups")
+                raise ValueError("held-out folds need at least 2 groups")
             splits = GroupKFold(n_splits=folds).split(X, Y, groups)
         else:
             splits = KFold(n_splits=min(folds, len(X)), shuffle=False).split(X)
         raw = np.zeros(Y.shape)
         inferred = np.zeros(Y.shape, dtype=np.int8)
+        params = {**self.get_params(), "degree": self.degree_}  # the degree of the whole set
         for train, test in splits:
-            model = JointSVM(**self.get_params())
+            model = JointSVM(**params)
+            model.degree_ = self.degree_
             model._fit_model(X[train], Y[train], in_sample=False)
             raw[test], joint = model._raw_and_scores(X[test])
             inferred[test] = model._decode(raw[test], joint)
-        # This model's own fit (on all samples) stays; only its calibration is out of fold.
+        # This model's own fit (on all samples) is made after; only the calibration or the
+        # threshold come from the folds.
         return raw, inferred
 
     # ------------------------------------------------------------------ predict
@@ -290,6 +364,13 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         raw, joint = self._raw_and_scores(X)
         return raw, self._decode(raw, joint)
 
+    def _confidence(self, raw: np.ndarray, inferred: np.ndarray) -> np.ndarray:
+        """s_t = p_t * u_t(y_inf) (P1 eqs. 4-6) from raw predictions and inferred labels."""
+        eta = inferred - self.gamma_ * raw - self.mu_
+        z = {"closeness": np.abs(eta), "one_sided": eta, "literal": -eta}[self.confidence_mode]
+        p = 1.0 / (1.0 + np.exp(np.clip((z - self.mu_logistic) / self.sigma, -700, 700)))
+        return p * inferred
+
     def decision_function(self, X) -> np.ndarray:
         """Raw predictions raw(x) (P1 eq. 1), shape (n, T)."""
         return self._predict_parts(X)[0]
@@ -298,13 +379,15 @@ class JointSVM(ConfidenceMixin, BaseEstimator):
         """Inferred label vectors y_inf(x) in {0, 1} (P1 eq. 2), shape (n, T)."""
         return self._predict_parts(X)[1]
 
+    def predict(self, X, threshold: float | None = None) -> np.ndarray:
+        """The inferred labels whose confidence reaches `threshold` (default: threshold_,
+        the model's ROC-chosen threshold), as a 0/1 matrix (n, T)."""
+        check_is_fitted(self, "threshold_")
+        return super().predict(X, self.threshold_ if threshold is None else threshold)
+
     def predict_confidence(self, X) -> np.ndarray:
         """Per-affordance scores s_t = p_t * u_t(y_inf) in [0, 1] (P1 eq. 6), shape (n, T)."""
-        raw, inferred = self._predict_parts(X)
-        eta = inferred - self.gamma_ * raw - self.mu_
-        z = {"closeness": np.abs(eta), "one_sided": eta, "literal": -eta}[self.confidence_mode]
-        p = 1.0 / (1.0 + np.exp(np.clip((z - self.mu_logistic) / self.sigma, -700, 700)))
-        return p * inferred
+        return self._confidence(*self._predict_parts(X))
 
     def predict_scores(self, X) -> np.ndarray:
         """Presence score of every affordance, (n, T) in (0, 1): eq. 5's logistic (location

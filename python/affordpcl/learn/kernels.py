@@ -31,6 +31,7 @@ scaled. Six passes per block instead of ten.
 from __future__ import annotations
 
 import mmap
+from numbers import Real
 
 import numpy as np
 
@@ -87,8 +88,16 @@ def _integer_power(base: np.ndarray, exponent: int, spare: np.ndarray) -> np.nda
         base *= base
 
 
+def _check_degree(degree) -> None:
+    """A degree must be a finite positive number (d <= 0 is no polynomial kernel, and
+    the repeated squaring below would never end on a negative exponent)."""
+    if isinstance(degree, bool) or not isinstance(degree, Real) or not 0 < degree < np.inf:
+        raise ValueError(f"the kernel degree must be a finite number > 0, got {degree!r}")
+
+
 def _self_similarity(A: np.ndarray, degree: float, coef0: float) -> np.ndarray:
     """k(a, a) for each row; every one must be positive to normalise."""
+    _check_degree(degree)
     diagonal = _signed_power_inplace(np.einsum("ij,ij->i", A, A) + coef0, degree)
     if not np.all(diagonal > 0):
         raise ValueError(
@@ -111,6 +120,7 @@ def normalized_polynomial_kernel(
     feature vector on the unit sphere of the feature space, which is the MMR
     dual's margin scaling made explicit (each example's margin and box become 1).
     """
+    _check_degree(degree)
     A = np.asarray(A, dtype=np.float64)
     B = np.asarray(B, dtype=np.float64)
     cross = _signed_power_inplace(A @ B.T + coef0, degree)
@@ -158,6 +168,46 @@ class _BlockedKernel:
         if scale_columns:
             out *= self.scale_b
         return out
+
+
+#: The median kernel value between a view and its 10th nearest training neighbour that
+#: degree="auto" aims at (docs/algorithms.md section 8.8).
+AUTO_NEIGHBOUR_KERNEL = 0.2
+_AUTO_NEIGHBOUR = 10
+_AUTO_SAMPLE = 1000
+_AUTO_DEGREE_RANGE = (1.0, 40.0)
+
+
+def auto_degree(X: np.ndarray, *, coef0: float = 0.0, groups=None) -> float:
+    """The degree d at which the median over views of k(x, its 10th nearest neighbour)
+    is AUTO_NEIGHBOUR_KERNEL, with k = kappa^d and kappa the normalised kernel of degree 1;
+    clipped to [1, 40]. Views are the first 1,000 rows of X against all rows (enough for a
+    median, and no random step), so the degree is deterministic.
+
+    groups : optional object id of each row; neighbours are then views of other objects
+        only. The scale that matters is the one between objects (a model must generalise to
+        new ones), and views of one object are close: on the built-in corpus at 10 views
+        per object the 10th neighbour among all views gave d = 30, among other objects' 15.
+    """
+    X = np.asarray(X, dtype=np.float64)
+    groups = np.arange(len(X)) if groups is None else np.asarray(groups)
+    rows = X[:_AUTO_SAMPLE]
+    neighbours = np.full(len(rows), np.nan)
+    for block_rows, kappa in kernel_blocks(rows, X, degree=1, coef0=coef0):
+        same = groups[block_rows, None] == groups[None, :]
+        kappa[same] = -np.inf  # itself, and views of the same object
+        k = int(min(_AUTO_NEIGHBOUR, (~same).sum(axis=1).min()))
+        if k > 0:
+            neighbours[block_rows] = np.partition(kappa, -k, axis=1)[:, -k]
+    if not np.isfinite(neighbours).any():
+        return _AUTO_DEGREE_RANGE[0]
+    neighbour = np.nanmedian(neighbours)
+    low, high = _AUTO_DEGREE_RANGE
+    if neighbour >= 1.0:
+        return high
+    if neighbour <= AUTO_NEIGHBOUR_KERNEL:
+        return low
+    return float(np.clip(np.log(AUTO_NEIGHBOUR_KERNEL) / np.log(neighbour), low, high))
 
 
 def _fresh_matrix(n: int) -> np.ndarray:
