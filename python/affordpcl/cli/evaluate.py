@@ -234,7 +234,8 @@ def _summary(name: str, result) -> str:
         f"{len(categories)} categories {np.mean(list(categories.values())):.3f}), ROC AUC "
         f"{result.roc.auc_mean:.3f} +- {result.roc.auc_sd:.3f} (pooled), "
         f"{result.affordance_auc_mean:.3f} (mean per affordance of the presence scores; "
-        f"{result.affordance_confidence_auc_mean:.3f} of the confidences)"
+        f"{result.affordance_confidence_auc_mean:.3f} of the confidences), expected "
+        f"calibration error {result.calibration.ece:.3f}"
     )
 
 

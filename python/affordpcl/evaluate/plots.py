@@ -150,6 +150,33 @@ def plot_confusion(path, result) -> None:
     plt.close(figure)
 
 
+def plot_reliability(path, result) -> None:
+    """Write the reliability diagram of one EvaluationResult's confidences (PNG): fraction of
+    pairs with the affordance against mean confidence per bin, bar widths the bins, the
+    pair count per bin below."""
+    plt = pyplot()
+    table = result.calibration
+    figure, (axis, counts) = plt.subplots(
+        2, 1, figsize=(4.8, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 1]}
+    )
+    filled = table.counts > 0
+    centres = 0.5 * (table.edges[:-1] + table.edges[1:])
+    width = np.diff(table.edges)
+    axis.bar(centres[filled], table.fraction_positive[filled], width[filled] * 0.9, color="C0")
+    axis.plot(table.mean_confidence[filled], table.fraction_positive[filled], "o", color="C1")
+    axis.plot([0, 1], [0, 1], ":", color="0.5", linewidth=0.8)
+    axis.set_ylim(0, 1)
+    axis.set_ylabel("fraction with the affordance")
+    axis.set_title(f"{result.name}: reliability, ECE {table.ece:.3f}", fontsize=9)
+    counts.bar(centres, table.counts, width * 0.9, color="0.6")
+    counts.set_yscale("log")
+    counts.set_xlabel("confidence")
+    counts.set_ylabel("pairs")
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
 def _file_stem(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]+", "_", name).strip("_") or "scenario"
 
@@ -164,6 +191,7 @@ def write_plots(directory, results: dict) -> list:
             ("roc", plot_roc),
             ("roc_per_affordance", plot_affordance_rocs),
             ("confusion", plot_confusion),
+            ("reliability", plot_reliability),
         ):
             path = f"{stem}_{suffix}.png"
             plot(path, result)

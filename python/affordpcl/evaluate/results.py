@@ -32,10 +32,11 @@ from functools import cached_property
 import numpy as np
 
 from ..corpus import AFFORDANCES
+from .calibration import Reliability, reliability
 from .roc import AveragedRoc, average_roc, rank_auc, roc_curve
 from .similarity import affordance_similarity, similarity
 
-RESULT_VERSION = 3
+RESULT_VERSION = 4
 
 
 @dataclass(eq=False)
@@ -253,6 +254,12 @@ class EvaluationResult:
         """Affordances without both classes in the test set: no ROC, no AUC."""
         return [a for a in self.affordances if a not in self.affordance_roc]
 
+    @cached_property
+    def calibration(self) -> Reliability:
+        """Reliability table and ECE of the confidences over every (run, view, affordance)
+        pair (docs/algorithms.md section 11)."""
+        return reliability(np.broadcast_to(self.Y, self.confidences.shape), self.confidences)
+
     @property
     def affordance_auc_mean(self) -> float:
         """Mean presence-score AUC over the affordances where it is defined (nan when none is)."""
@@ -338,6 +345,7 @@ class EvaluationResult:
                 "per_affordance_confidence_mean": self.affordance_confidence_auc_mean,
                 "undefined_affordances": self.undefined_auc,
             },
+            "calibration": self.calibration.to_json(),
             "roc": {
                 "thresholds": self.roc.mean.thresholds.tolist(),
                 "fpr": self.roc.mean.fpr.tolist(),
