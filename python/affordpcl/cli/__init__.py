@@ -16,6 +16,7 @@ from . import (
     demo,
     evaluate,
     evaluate_replacement,
+    evaluate_segmentation,
     explore,
     learn_bn,
     plan,
@@ -35,6 +36,7 @@ VERBS = (
     predict,
     evaluate,
     evaluate_replacement,
+    evaluate_segmentation,
     learn_bn,
     explore,
 )
