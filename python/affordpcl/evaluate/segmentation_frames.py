@@ -107,6 +107,7 @@ class FrameScore:
     category: str | None
     score: SegmentationScore
     time_ms: float  # segment_objects alone, wall clock
+    n_planes: int  # planes segment_objects removed
 
     def to_dict(self) -> dict:
         return {
@@ -114,6 +115,7 @@ class FrameScore:
             "path": self.path,
             "category": self.category,
             "time_ms": self.time_ms,
+            "n_planes": self.n_planes,
             **self.score.to_dict(),
         }
 
@@ -222,7 +224,8 @@ def evaluate_segmentation(
             iou=iou,
             valid=valid,
         )
-        scores.append(FrameScore(path, frame_category(path, categories), score, time_ms))
+        category = frame_category(path, categories)
+        scores.append(FrameScore(path, category, score, time_ms, len(segmentation.planes)))
         if plots is not None:
             _plot(plots, path, cloud, truth, convention, valid, predicted, score)
     parameters = {
