@@ -77,12 +77,14 @@ def frame_category(path: str, categories=None) -> str | None:
 
 
 def labelled_frames(paths) -> list[str]:
-    """PCD files of the given files and directories (a directory's in the order of their
-    numbers, learn2 before learn10)."""
+    """PCD files of the given file or directory paths (a directory's in the order of
+    their numbers, learn2 before learn10)."""
 
     def natural(name):
         return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
 
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
     frames = []
     for path in [os.fspath(p) for p in paths]:
         if os.path.isdir(path):
@@ -103,6 +105,8 @@ def labelled_frames(paths) -> list[str]:
 
 @dataclass(frozen=True)
 class FrameScore:
+    """One frame's score, with its category and the pipeline's time."""
+
     path: str
     category: str | None
     score: SegmentationScore
@@ -145,6 +149,8 @@ def summarize(frames) -> dict:
 
 @dataclass(frozen=True)
 class SegmentationEvaluation:
+    """Every frame's score; totals and categories summarized from them."""
+
     frames: list[FrameScore]
     parameters: dict
 
@@ -233,7 +239,7 @@ def evaluate_segmentation(
         "convention": convention,
         "min_part_points": min_part_points,
         "iou": iou,
-        "categories": None
+        "categories": "mosd"
         if categories is None
         else [[c.name, c.first, c.last] for c in categories],
         "segment_objects": segment_kwargs,
