@@ -253,6 +253,33 @@ def test_the_verb_finds_every_object_of_a_simulated_frame(simulated_frame, tmp_p
     assert "[total]" in capsys.readouterr().out
 
 
+def test_unorganized_frames_categories_and_max_frames(simulated_frame, tmp_path, capsys):
+    _, scene = simulated_frame
+    labels = np.where(np.isin(scene.labels, scene.object_labels), scene.labels, 0)
+    finite = np.isfinite(scene.points).all(axis=2)
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    for name in ("scan1.pcd", "scan2.pcd"):
+        _write_labelled_pcd(
+            frames / name,
+            scene.points[finite],
+            scene.colors[finite],
+            labels[finite].astype(np.uint32),
+        )
+    out, plots = tmp_path / "scores.json", tmp_path / "plots"
+    argv = ["evaluate-segmentation", str(frames), "--truth-convention", "plain", "--no-progress"]
+    argv += ["--categories", "first:1-1,second:2-2", "--max-frames", "1"]
+    assert main([*argv, "--json", str(out), "--plots", str(plots)]) == 0
+    payload = _strict_json(out)
+    assert [f["frame"] for f in payload["frames"]] == ["scan1.pcd"]
+    assert list(payload["categories"]) == ["first"]
+    assert payload["parameters"]["categories"] == [["first", 1, 1], ["second", 2, 2]]
+    total = payload["total"]
+    assert total["found"] == total["parts"] == len(scene.object_labels)
+    assert (plots / "scan1.png").exists()  # projected along z: the cloud has no pixel grid
+    capsys.readouterr()
+
+
 # --- bad input: exit 2, one line ---------------------------------------------------------------
 
 

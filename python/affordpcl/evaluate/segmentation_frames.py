@@ -260,6 +260,6 @@ def _plot(directory, path, cloud, truth, convention, valid, predicted, score) ->
         predicted,
         shape=cloud.shape if cloud.organized else None,
         points=cloud.flat_points(),
-        rgb=cloud.colors if cloud.organized else None,
+        rgb=cloud.colors,
         title=name,
     )

@@ -18,8 +18,8 @@ def plot_segmentation_score(
     labels (-2 planes). A found part and the segment that found it share one
     colour, so a mismatch of colours is a part missed, split or merged; grey is
     table and background (truth) or planes (segments), black no truth or no object.
-    shape : (H, W) of an organized cloud; otherwise `points` (N, 3) are drawn
-    from above. rgb : optional (H, W, 3) uint8 camera image, with shape.
+    shape : (H, W) of an organized cloud, drawn as images; otherwise `points`
+    (N, 3) are projected along z. rgb : optional uint8 colours of the points.
     """
     parts, predicted = np.asarray(parts), np.asarray(predicted)
     truth = np.where(has_truth, np.where(parts >= 0, parts, -2), -1)
@@ -31,19 +31,18 @@ def plot_segmentation_score(
     colors = segment_colors(np.concatenate([truth, shown]))
     panels = [("ground truth (grey: table)", colors[: truth.size])]
     panels.append(("segments (grey: planes)", colors[truth.size :]))
-    if rgb is not None and shape is not None:
+    if rgb is not None:
         panels.insert(0, ("camera image", np.asarray(rgb).reshape(-1, 3) / 255.0))
+
+    if shape is None:
+        panels = [(name, _top_down(points, image)) for name, image in panels]
+    else:
+        panels = [(name, image.reshape(*shape, 3)) for name, image in panels]
 
     plt = pyplot()
     figure, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.8), squeeze=False)
     for axis, (name, image) in zip(axes[0], panels):
-        if shape is not None:
-            axis.imshow(image.reshape(*shape, 3))
-        else:
-            finite = np.isfinite(points).all(axis=1)
-            axis.scatter(points[finite, 0], points[finite, 1], s=0.2, c=image[finite])
-            axis.invert_yaxis()
-            axis.set_aspect("equal")
+        axis.imshow(image, interpolation="nearest")
         axis.set_title(name)
         axis.set_xticks([])
         axis.set_yticks([])
@@ -58,3 +57,20 @@ def plot_segmentation_score(
     figure.tight_layout()
     figure.savefig(path, dpi=90)
     plt.close(figure)
+
+
+def _top_down(points, colors, width: int = 640) -> np.ndarray:
+    """The points projected along z (x right, y down: a camera-frame cloud as the camera
+    sees it, orthographically) into an image `width` pixels wide, black where no point
+    falls; where several do, one of them shows. An image, because a scatter plot of 10^5
+    points takes seconds."""
+    points = np.asarray(points).reshape(-1, 3)
+    finite = np.isfinite(points).all(axis=1)
+    xy, colors = points[finite, :2], colors[finite]
+    if not len(xy):
+        return np.zeros((1, width, 3))
+    scale = (width - 1) / max(float(np.ptp(xy[:, 0])), 1e-9)
+    column, row = np.floor((xy - xy.min(axis=0)) * scale).astype(np.int64).T
+    image = np.zeros((row.max() + 1, width, 3))
+    image[row, column] = colors
+    return image
