@@ -54,7 +54,8 @@ def plot_segmentation_score(
         f"{len(score.over_segmented)} split, {len(score.under_segmented)} merged, "
         f"{len(score.false_objects)} false, ARI {'-' if ari is None else f'{ari:.2f}'}"
     )
-    figure.tight_layout()
+    # Fixed margins: tight_layout would draw the figure twice, doubling the time per frame.
+    figure.subplots_adjust(left=0.01, right=0.99, bottom=0.02, top=0.86, wspace=0.04)
     figure.savefig(path, dpi=90)
     plt.close(figure)
 
