@@ -223,6 +223,34 @@ def test_the_label_field_reads_alike_from_ascii_and_binary_files(tmp_path):
         read_pcd_field(str(truncated), "label")
 
 
+def test_the_label_field_of_a_compressed_file(tmp_path):
+    """binary_compressed: fields one after another in one LZF block, here hand-encoded with
+    a short and a long back-reference that overlap their own output (runs of one label)."""
+    from affordpcl.evaluate._pcd_field import read_pcd_field
+
+    labels = [20, 20, 20, 20, 20, 7, 7, 7, 7, 7, 7, 7, 7]  # 13 points
+    xyz = np.arange(39, dtype="<f4").tobytes()
+    block = bytes([3, 20, 0, 0, 0])  # a literal run: label 20
+    block += bytes([0xE0, 16 - 9, 3])  # long copy: 16 bytes from 4 back (four more 20s)
+    block += bytes([3, 7, 0, 0, 0])  # label 7
+    block += bytes([0xE0, 28 - 9, 3])  # 28 bytes from 4 back (seven more 7s)
+    for start in range(0, len(xyz), 32):  # the coordinates as literal runs of <= 32 bytes
+        chunk = xyz[start : start + 32]
+        block += bytes([len(chunk) - 1]) + chunk
+    raw_size = 4 * len(labels) + len(xyz)
+    header = (
+        "VERSION 0.7\nFIELDS label x y z\nSIZE 4 4 4 4\nTYPE U F F F\nCOUNT 1 1 1 1\n"
+        "WIDTH 13\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 13\nDATA binary_compressed\n"
+    )
+    path = tmp_path / "compressed.pcd"
+    sizes = np.array([len(block), raw_size], dtype="<u4").tobytes()
+    path.write_bytes(header.encode() + sizes + block)
+    assert read_pcd_field(str(path), "label").tolist() == labels
+    path.write_bytes(header.encode() + sizes + block[:7])
+    with pytest.raises(ValueError, match="truncated"):
+        read_pcd_field(str(path), "label")
+
+
 @pytest.fixture(scope="module")
 def simulated_frame(tmp_path_factory):
     """The simulated tabletop as a labelled PCD: its objects' ids, 0 everywhere else."""
