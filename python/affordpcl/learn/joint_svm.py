@@ -83,8 +83,10 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
     output_kernel : callable or None
         K(S1, S2) on {-1, +1} sign matrices returning a PSD (n1, n2) matrix; None
         is the linear kernel <s, s'> / T. "centred" centres it on the training set.
-    decoding : "candidates" (paper: the training label vector nearest to raw) or
+    decoding : "candidates" (the training label vector nearest to raw), "argmax" (the one
+        of largest joint score f(x, y), P1 eq. 2 literally: blind to the scale of raw) or
         "hypercube" (the nearest vertex of {-1, +1}^T: componentwise; linear output kernel only).
+        With the paper's embedding "candidates" and "argmax" are the same.
     bias : "none" (default) or "median" (post-hoc median bias added to raw).
     confidence_mode : "closeness" (default), "one_sided" or "literal"
         (docs/algorithms.md section 9.3).
@@ -122,7 +124,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         "nu": [Interval(Real, 0, 1, closed="neither")],
         "embedding": [StrOptions({"centred", "paper"})],
         "output_kernel": [callable, None],
-        "decoding": [StrOptions({"candidates", "hypercube"})],
+        "decoding": [StrOptions({"candidates", "argmax", "hypercube"})],
         "bias": [StrOptions({"none", "median"})],
         "confidence_mode": [StrOptions({"closeness", "one_sided", "literal"})],
         "mu_logistic": [Interval(Real, None, None, closed="neither")],
@@ -313,14 +315,15 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
 
     def _decode(self, raw: np.ndarray, joint_scores) -> np.ndarray:
         """Inferred 0/1 label vectors (P1 eq. 2): the candidate whose embedding is nearest
-        to the prediction, argmax_c f(x, c) - Ky(c, c) / 2."""
+        to the prediction, argmax_c f(x, c) - Ky(c, c) / 2, or ("argmax") of largest f(x, c)."""
         if self.decoding == "hypercube":
             # The nearest vertex, componentwise: s_t = sign(m_t + sqrt(T) raw_t).
             return (self.label_mean_ + np.sqrt(self.n_labels_) * raw > 0).astype(np.int8)
         if joint_scores is None:
             joint_scores = raw @ self._embedding(2.0 * self.candidates_ - 1.0).T
-        nearest = joint_scores - 0.5 * np.diag(self.candidate_gram_)
-        return self.candidates_[np.argmax(nearest, axis=1)]  # ties: first candidate
+        if self.decoding == "candidates":
+            joint_scores = joint_scores - 0.5 * np.diag(self.candidate_gram_)
+        return self.candidates_[np.argmax(joint_scores, axis=1)]  # ties: first candidate
 
     def _fit_calibration(self, raw: np.ndarray, inferred: np.ndarray) -> None:
         """gamma, mu of P1 eq. 3 (least squares) from in-sample or out-of-fold predictions."""
