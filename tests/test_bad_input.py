@@ -12,12 +12,15 @@ normally with the exception caught.
 
 from __future__ import annotations
 
+import argparse
 import os
 import re
+import struct
 import subprocess
 import sys
 import tempfile
 import textwrap
+import zipfile
 
 import numpy as np
 import pytest
@@ -1017,3 +1020,198 @@ def test_extreme_inputs_do_not_crash_the_interpreter(name):
         f"stderr: {result.stderr.strip()[-300:]}"
     )
     assert result.stdout.rstrip().endswith("survived")
+
+
+# --- small files that once crashed, hung or exhausted the machine: each one given to `affordpcl
+# segment` in a child with a memory cap and a timeout, which must answer exit 2 and one line ---
+
+MEMORY_CAP = 3 << 30  # address space: the interpreter with PCL, numpy and joblib takes ~1.5 GB
+PCD_HEADER = (
+    "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+    "WIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA {data}\n"
+)
+
+
+def _lzf_literals(data: bytes) -> bytes:
+    """Valid LZF of `data` made of literal runs only (a control byte < 32, then that + 1 bytes)."""
+    return b"".join(
+        bytes([len(data[i : i + 32]) - 1]) + data[i : i + 32] for i in range(0, len(data), 32)
+    )
+
+
+def _compressed_pcd(n_header: int, points: np.ndarray, uncompressed: int | None = None) -> bytes:
+    """A binary_compressed PCD of `points` whose header declares n_header points, and whose
+    size field declares `uncompressed` bytes (default: the true size)."""
+    data = np.ascontiguousarray(points.astype("<f4").T).tobytes()  # field by field
+    body = _lzf_literals(data)
+    sizes = struct.pack("<II", len(body), len(data) if uncompressed is None else uncompressed)
+    return PCD_HEADER.format(n=n_header, data="binary_compressed").encode() + sizes + body
+
+
+def _probe_files(directory: str) -> dict:
+    """name -> path of each small hostile input."""
+    ten = np.random.default_rng(4).uniform(0, 1, (10, 3))
+    files = {
+        "compressed_sizes_zero": _write(
+            directory,
+            "zero_sizes.pcd",
+            PCD_HEADER.format(n=10, data="binary_compressed").encode()
+            + struct.pack("<II", 0, 0)
+            + bytes(64),
+        ),
+        "compressed_width_1000000_data_for_10": _write(
+            directory, "width_1e6.pcd", _compressed_pcd(1_000_000, ten)
+        ),
+        "compressed_claims_its_lzf_unpacks_to_the_width": _write(
+            directory, "claims_width.pcd", _compressed_pcd(1_000_000, ten, 12_000_000)
+        ),
+        "compressed_uncompressed_size_0xfffffff0": _write(
+            directory, "huge_size.pcd", _compressed_pcd(10, ten, 0xFFFFFFF0)
+        ),
+        "ascii_width_1e9": _write(
+            directory, "ascii_1e9.pcd", PCD_HEADER.format(n=10**9, data="ascii") + "1 2 3\n" * 10
+        ),
+        "binary_width_1e9": _write(
+            directory,
+            "binary_1e9.pcd",
+            PCD_HEADER.format(n=10**9, data="binary").encode() + ten.astype("<f4").tobytes(),
+        ),
+        "compressed_width_1e9": _write(directory, "comp_1e9.pcd", _compressed_pcd(10**9, ten)),
+        "ply_with_a_list_in_its_vertices": _write(
+            directory,
+            "list.ply",
+            "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+            "property float z\nproperty list uchar int ids\nend_header\n"
+            "0 0 1 2 5 6\n1 0 1 1 7\n",
+        ),
+    }
+    os.symlink("/dev/zero", os.path.join(directory, "zero.pcd"))
+    files["symlink_to_dev_zero"] = os.path.join(directory, "zero.pcd")
+    os.mkfifo(os.path.join(directory, "pipe.pcd"))
+    files["named_pipe"] = os.path.join(directory, "pipe.pcd")
+    np.savez(os.path.join(directory, "cloud.npz"), points=ten)
+    whole = open(os.path.join(directory, "cloud.npz"), "rb").read()
+    files["truncated_npz"] = _write(directory, "truncated.npz", whole[: len(whole) // 2])
+    files["garbled_npz"] = _write(directory, "garbled.npz", whole[:60] + bytes(200) + whole[260:])
+    np.savez_compressed(os.path.join(directory, "deflated.npz"), points=np.zeros((1000, 3)))
+    deflated = bytearray(open(os.path.join(directory, "deflated.npz"), "rb").read())
+    deflated[80:90] = b"\xff" * 10  # inside the deflate stream, after the local header
+    files["corrupt_deflate_npz"] = _write(directory, "corrupt_deflate.npz", bytes(deflated))
+    np.savez_compressed(os.path.join(directory, "bomb.npz"), points=np.zeros((3_000_000, 3)))
+    files["zip_bomb_npz"] = os.path.join(directory, "bomb.npz")
+    header = np.lib.format.header_data_from_array_1_0(ten)
+    lying = dict(header, shape=(10**9, 3))
+    with open(os.path.join(directory, "lying.npy"), "wb") as stream:
+        np.lib.format.write_array_header_1_0(stream, lying)
+        stream.write(ten.tobytes())
+    files["npy_lying_shape"] = os.path.join(directory, "lying.npy")
+    with zipfile.ZipFile(os.path.join(directory, "lying.npz"), "w") as archive:
+        archive.writestr("points.npy", open(files["npy_lying_shape"], "rb").read())
+    files["npz_lying_shape"] = os.path.join(directory, "lying.npz")
+    files["random_bytes_npy"] = _write(directory, "random.npy", np.random.default_rng(5).bytes(300))
+    return files
+
+
+@pytest.fixture(scope="module")
+def probe_files(tmp_path_factory):
+    return _probe_files(str(tmp_path_factory.mktemp("probes")))
+
+
+with tempfile.TemporaryDirectory() as _directory:
+    PROBE_NAMES = sorted(_probe_files(_directory))
+
+
+def _cli_child(*args, timeout: float = 60.0):
+    """`affordpcl ARGS` in a fresh interpreter under MEMORY_CAP."""
+    import resource
+
+    import affordpcl
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
+
+    package_root = os.path.dirname(os.path.dirname(os.path.abspath(affordpcl.__file__)))
+    env = dict(os.environ, PYTHONPATH=package_root)
+    return subprocess.run(
+        [sys.executable, "-m", "affordpcl.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+        preexec_fn=cap,
+    )
+
+
+def _assert_refused(result, path):
+    # pybullet's C code prints its build time to stderr when a verb imports it (train does,
+    # through the corpus views): not affordpcl's line, and out of its hands until then.
+    lines = [
+        line for line in result.stderr.strip().splitlines() if "pybullet build time" not in line
+    ]
+    assert result.returncode == 2, f"exit {result.returncode}; stderr: {result.stderr[-500:]}"
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr[-500:]
+    assert os.path.basename(path) in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("name", PROBE_NAMES)
+def test_hostile_files_are_refused_in_one_line(probe_files, name):
+    _assert_refused(_cli_child("segment", probe_files[name]), probe_files[name])
+
+
+@pytest.mark.parametrize(
+    "name", [n for n in PROBE_NAMES if n not in ("named_pipe", "symlink_to_dev_zero")]
+)  # those two would hang or fill this process should they regress: the child test has them
+def test_hostile_files_raise_value_error_in_process(probe_files, name):
+    with pytest.raises(ValueError, match=re.escape(os.path.basename(probe_files[name]))):
+        load_cloud(probe_files[name])
+
+
+def test_labels_json_nested_100000_deep_is_refused(tmp_path):
+    (tmp_path / "labels.json").write_text("[" * 100_000 + "]" * 100_000)
+    model = str(tmp_path / "model.npz")
+    result = _cli_child("train", "--corpus", str(tmp_path), "--out", model, timeout=120)
+    _assert_refused(result, "labels.json")
+    assert "deep" in result.stderr
+
+
+def test_a_path_that_is_not_utf8_loads(tmp_path):
+    cloud = Cloud(np.random.default_rng(6).uniform(0, 1, (20, 3)))
+    for suffix in (b".pcd", b".ply", b".npz"):
+        path = os.fsencode(tmp_path) + b"/\xff\xfe" + suffix
+        save_cloud(path, cloud)
+        np.testing.assert_allclose(load_cloud(path).points, cloud.points, rtol=1e-6)
+    empty = os.fsencode(tmp_path) + b"/\xff.pcd"
+    open(empty, "wb").close()
+    with pytest.raises(ValueError, match=re.escape(os.fsdecode(empty))):
+        load_cloud(empty)
+
+
+def test_jobs_are_capped_at_the_cores_available():
+    from affordpcl.cli import build_parser
+    from affordpcl.cli._learning import jobs
+
+    cores = len(os.sched_getaffinity(0))
+    assert jobs("1000") == cores and jobs("-1") == cores and jobs("1") == 1
+    for bad in ("0", "-2", "two"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            jobs(bad)
+    assert build_parser().parse_args(["predict", "builtin", "x.pcd", "-j", "1000"]).jobs == cores
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        ([], "give a cloud file or --depth"),
+        (["cloud.pcd", "--depth", "d.png", "--intrinsics", "1,1,0,0"], "not both"),
+        (["cloud.pcd", "--rgb", "c.png"], "--rgb goes with --depth"),
+        (["--depth", "d.png"], "needs --intrinsics"),
+        (["--depth", "d.png", "--intrinsics", "525,525,320"], "four numbers"),
+        (["--depth", "d.png", "--intrinsics", "a,b,c,d"], "four numbers"),
+    ],
+)
+def test_segment_input_options_that_do_not_go_together(args, message, capsys):
+    from affordpcl.cli import main
+
+    assert main(["segment", *args]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and message in error[0], error

@@ -101,3 +101,18 @@ def test_discretizer_rules():
             parse_discretize_spec(bad)
     with pytest.raises(ValueError, match="not distinct"):
         Discretizer({"x": "tertiles"}).fit(pd.DataFrame({"x": [0.0] * 10 + [1.0]}))
+
+
+def test_a_numeric_column_with_a_few_words_is_refused_by_name(tmp_path):
+    """Read as text it would be a discrete variable of ~240 states; declared, it is one."""
+    values = [f"{v:.3f}" for v in np.random.default_rng(0).uniform(0, 1, 240)]
+    values[17], values[90] = "n/a", "error"
+    path = tmp_path / "typos.csv"
+    path.write_text("action,distance\n" + "".join(f"poke,{v}\n" for v in values))
+    frame = read_table(path)
+    with pytest.raises(ValueError, match=r"column 'distance' holds numbers except 2 value\(s\)"):
+        column_kinds(frame)
+    assert column_kinds(frame, kinds={"distance": "discrete"})["distance"] == "discrete"
+    # A few numeric codes among words is a discrete variable as it stands.
+    codes = pd.DataFrame({"top": ["1", "2", "none", "3"] * 10})
+    assert column_kinds(codes) == {"top": "discrete"}

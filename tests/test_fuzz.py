@@ -20,6 +20,11 @@ file runs in well under a minute.
 from __future__ import annotations
 
 import math
+import os
+import re
+import resource
+import subprocess
+import sys
 import warnings
 
 import numpy as np
@@ -632,3 +637,113 @@ def test_fuzz_object_and_scene_views(data):
         assert len(result) == params.n_views
         for cloud in result:
             assert cloud.ndim == 2 and cloud.shape[1] == 3 and np.isfinite(cloud).all()
+
+
+# --- mutated files through the loaders, in a child with a memory cap ------------------------------
+
+FILE_FUZZ_INPUTS = 600  # ~20 s; a seeded, hence repeatable, set of mutations
+FILE_FUZZ_MEMORY = 3 << 30
+
+
+def _seed_files(directory) -> list:
+    """Valid files of every format the loaders read, the mutations' starting points."""
+    from affordpcl import save_cloud
+
+    rng = np.random.default_rng(11)
+    cloud = Cloud(
+        rng.uniform(-1, 1, (4, 5, 3)).astype(np.float32), rng.integers(0, 256, (4, 5, 3), np.uint8)
+    )
+    paths = []
+    for name, binary in [("a.pcd", False), ("b.pcd", True), ("a.ply", False), ("b.ply", True)]:
+        save_cloud(directory / name, cloud, binary=binary)
+        paths.append(directory / name)
+    save_cloud(directory / "c.npz", cloud)
+    np.savez_compressed(directory / "d.npz", points=cloud.points)
+    np.save(directory / "e.npy", cloud.flat_points())
+    # binary_compressed, as PCL writes it: sizes, then LZF of the fields one after the other.
+    data = np.ascontiguousarray(cloud.flat_points().T).tobytes()
+    lzf = b"".join(
+        bytes([len(data[i : i + 32]) - 1]) + data[i : i + 32] for i in range(0, len(data), 32)
+    )
+    header = (
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 20\nHEIGHT 1\n"
+        "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 20\nDATA binary_compressed\n"
+    )
+    (directory / "f.pcd").write_bytes(
+        header.encode() + np.array([len(lzf), len(data)], "<u4").tobytes() + lzf
+    )
+    return [
+        *paths,
+        directory / "c.npz",
+        directory / "d.npz",
+        directory / "e.npy",
+        directory / "f.pcd",
+    ]
+
+
+def _mutate(data: bytes, rng) -> bytes:
+    """One to three of: flipped bytes, a header number made huge, zero or negative, a cut, a
+    repeated or deleted chunk."""
+    data = bytearray(data)
+    for _ in range(rng.integers(1, 4)):
+        kind = rng.integers(0, 5)
+        at = int(rng.integers(0, max(len(data), 1)))
+        if kind == 0 and data:
+            for k in rng.integers(0, len(data), rng.integers(1, 9)):
+                data[k] = int(rng.integers(0, 256))
+        elif kind == 1:
+            numbers = list(re.finditer(rb"\d+", bytes(data[:300])))
+            if numbers:
+                m = numbers[rng.integers(0, len(numbers))]
+                new = rng.choice([b"0", b"-1", b"4294967295", b"1000000000", b"65536", b"3"])
+                data[m.start() : m.end()] = new
+        elif kind == 2:
+            del data[at:]
+        elif kind == 3:
+            end = at + int(rng.integers(1, 64))
+            data[at:at] = data[at:end] * int(rng.integers(1, 4))
+        else:
+            del data[at : at + int(rng.integers(1, 64))]
+    return bytes(data)
+
+
+def test_fuzz_mutated_files_in_a_child(tmp_path):
+    """Every mutated file loads or raises ValueError / OSError, in a child under a memory cap:
+    no signal, no other exception, no hang."""
+    import affordpcl
+
+    seeds = _seed_files(tmp_path)
+    rng = np.random.default_rng(12)
+    inputs = []
+    for k in range(FILE_FUZZ_INPUTS):
+        seed = seeds[k % len(seeds)]
+        path = tmp_path / f"m{k}{seed.suffix}"
+        path.write_bytes(_mutate(seed.read_bytes(), rng))
+        inputs.append(str(path))
+    code = (
+        "import sys\nfrom affordpcl import load_cloud\n"
+        "counts = {'loaded': 0, 'refused': 0}\n"
+        "for path in sys.argv[1:]:\n"
+        "    print(path, flush=True)\n"
+        "    try:\n        load_cloud(path)\n        counts['loaded'] += 1\n"
+        "    except (ValueError, OSError):\n        counts['refused'] += 1\n"
+        "print('done', counts)\n"
+    )
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (FILE_FUZZ_MEMORY, FILE_FUZZ_MEMORY))
+
+    package_root = os.path.dirname(os.path.dirname(os.path.abspath(affordpcl.__file__)))
+    result = subprocess.run(
+        [sys.executable, "-c", code, *inputs],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        preexec_fn=cap,
+        env=dict(os.environ, PYTHONPATH=package_root),
+    )
+    last = result.stdout.strip().splitlines()[-1:]
+    assert result.returncode == 0, (
+        f"the child died ({result.returncode}) at {last}: {result.stderr[-800:]}"
+    )
+    assert last[0].startswith("done"), last

@@ -171,3 +171,17 @@ def test_bad_tables_and_scores_exit_2(tables, capsys):
     with pytest.raises(SystemExit) as stop:
         main(["learn-bn", str(tables["discrete"]), "--score", "bdeu"])
     assert stop.value.code == 2
+
+
+def test_a_query_on_unseen_evidence_warns_what_the_answer_rests_on(tmp_path, capsys):
+    rows = [("a", "x", 1.0 + 0.01 * k) for k in range(30)] + [
+        ("b", "y", 2.0 + 0.01 * k) for k in range(30)
+    ]
+    path = tmp_path / "unseen.csv"
+    path.write_text("obj,top,distance\n" + "".join(f"{o},{t},{d}\n" for o, t, d in rows))
+    argv = ["learn-bn", str(path), "--score", "bic-cg", "--tiers", "obj,top > distance"]
+    assert main([*argv, "--query", "obj=a,top=y", "--target", "distance"]) == 0
+    error = capsys.readouterr().err
+    assert "warning: no row of" in error and "obj=a, top=y" in error and "pooled" in error
+    assert main([*argv, "--query", "obj=a,top=x", "--target", "distance"]) == 0
+    assert "warning" not in capsys.readouterr().err

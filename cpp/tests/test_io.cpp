@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <ios>
@@ -205,6 +207,91 @@ TEST_F(IoTest, FileWithoutXyzFieldsThrowsInvalidArgument) {
               "# .PCD v0.7\nVERSION 0.7\nFIELDS intensity\nSIZE 4\nTYPE F\nCOUNT 1\n"
               "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1\n2\n");
   EXPECT_THROW(load_pcd(path("no_xyz.pcd")), InvalidArgument);
+}
+
+// ---- headers that lie about the data: refused before PCL reads or allocates ----
+
+const char* const kXyzHeader =
+    "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+    "WIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA binary_compressed\n";
+
+std::string xyz_header(std::uint64_t n) {
+  std::string header = kXyzHeader;
+  for (std::size_t at; (at = header.find("{n}")) != std::string::npos;)
+    header.replace(at, 3, std::to_string(n));
+  return header;
+}
+
+// binary_compressed as PCL writes it: two uint32 sizes, then LZF, here of literal runs only
+// (a control byte c < 32 followed by c + 1 bytes).
+std::string compressed_body(const std::string& data, std::uint32_t declared_size) {
+  std::string lzf;
+  for (std::size_t i = 0; i < data.size(); i += 32) {
+    const std::string run = data.substr(i, 32);
+    lzf += static_cast<char>(run.size() - 1) + run;
+  }
+  const std::uint32_t sizes[2] = {static_cast<std::uint32_t>(lzf.size()), declared_size};
+  return std::string(reinterpret_cast<const char*>(sizes), sizeof sizes) + lzf;
+}
+
+TEST_F(IoTest, CompressedPcdReadsWhenItsSizesAgree) {
+  std::string data(10 * 12, '\0');  // ten points at the origin, x x x ... y y y ... z z z
+  write_bytes("ok.pcd", xyz_header(10) + compressed_body(data, 120));
+  EXPECT_EQ(load_pcd(path("ok.pcd")).size(), 10u);
+}
+
+TEST_F(IoTest, CompressedPcdWhoseSizesDisagreeWithTheHeaderThrows) {
+  const std::string ten(10 * 12, '\0');
+  const std::string cases[] = {
+      xyz_header(10) + std::string(8, '\0') + std::string(64, '\0'),  // both sizes 0
+      xyz_header(1000000) + compressed_body(ten, 120),                // WIDTH 10^6, 10 points
+      xyz_header(1000000) + compressed_body(ten, 12000000),           // and lies about it
+      xyz_header(10) + compressed_body(ten, 0xFFFFFFF0u),             // 4 GB from 200 bytes
+      xyz_header(10) + compressed_body(ten, 120).substr(0, 60),       // truncated LZF
+  };
+  for (std::size_t k = 0; k < std::size(cases); ++k) {
+    write_bytes("lying.pcd", cases[k]);
+    EXPECT_THROW(load_pcd(path("lying.pcd")), InvalidArgument) << "case " << k;
+  }
+}
+
+TEST_F(IoTest, PlyWithAListAmongTheVertexPropertiesThrows) {
+  // PCL's PLY reader would abort the process on an assertion.
+  write_bytes("list.ply",
+              "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+              "property float z\nproperty list uchar int ids\nend_header\n0 0 1 2 5 6\n");
+  EXPECT_THROW(load_ply(path("list.ply")), InvalidArgument);
+}
+
+TEST_F(IoTest, WhatIsNoRegularFileThrowsWithoutReading) {
+  fs::create_symlink("/dev/zero", dir / "zero.pcd");  // would read forever
+  EXPECT_THROW(load_pcd(path("zero.pcd")), InvalidArgument);
+  fs::create_directory(dir / "d.ply");
+  EXPECT_THROW(load_ply(path("d.ply")), InvalidArgument);
+}
+
+TEST_F(IoTest, HeaderWithoutLineEndsThrowsAfter64KiB) {
+  write_bytes("long.pcd", "# " + std::string(1 << 20, 'x'));
+  EXPECT_THROW(load_pcd(path("long.pcd")), InvalidArgument);
+}
+
+TEST_F(IoTest, DoubleCoordinatesAndFloatPackedRgbAreRead) {
+  // x y z as double and rgb as a float carrying 0x00RRGGBB, as some tools write them.
+  struct Record {
+    double x, y, z;
+    float rgb;
+  } __attribute__((packed));
+  const Record records[2] = {{0.5, -1.25, 2.0, 0.0f}, {1.0, 2.0, 3.0, 0.0f}};
+  std::string data(reinterpret_cast<const char*>(records), sizeof records);
+  const std::uint32_t packed = (10u << 16) | (20u << 8) | 30u;
+  std::memcpy(&data[sizeof(Record) + 24], &packed, 4);  // the second point's colour
+  write_bytes("double.pcd",
+              "VERSION 0.7\nFIELDS x y z rgb\nSIZE 8 8 8 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+              "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" +
+                  data);
+  const LoadedCloud loaded = load_pcd(path("double.pcd"));
+  EXPECT_EQ(loaded.points, (std::vector<float>{0.5f, -1.25f, 2.0f, 1.0f, 2.0f, 3.0f}));
+  EXPECT_EQ(loaded.colors, (std::vector<std::uint8_t>{0, 0, 0, 10, 20, 30}));
 }
 
 }  // namespace

@@ -5,7 +5,7 @@ The perception core is C++ on PCL (`affordpcl._core`), reached through
 `affordpcl.robot` acts in them.
 """
 
-from .cloud import Cloud, load_cloud, save_cloud
+from .cloud import Cloud, load_cloud, load_rgbd, save_cloud
 
 __version__ = "0.1.0"
-__all__ = ["Cloud", "__version__", "load_cloud", "save_cloud"]
+__all__ = ["Cloud", "__version__", "load_cloud", "load_rgbd", "save_cloud"]

@@ -11,6 +11,9 @@ Design decisions
   must be declared with ``integer="discrete"`` or ``"continuous"`` (or per
   column with ``kinds=``), otherwise a ``ValueError`` names them. pgmpy would
   silently treat them as continuous (docs/algorithms.md section 13.9 item 4).
+  A text column of numbers with a few words among them ("n/a") is refused,
+  naming the column, unless its kind is declared: read as text it would be a
+  discrete variable of hundreds of states.
 * Discrete columns are cast to unordered ``category`` with sorted string
   states, continuous ones to float64, because pgmpy reads variable types
   from the pandas dtypes.
@@ -133,6 +136,7 @@ def column_kinds(
         if name in kinds:
             result[name] = kinds[name]
         elif pd.api.types.is_bool_dtype(dtype) or not pd.api.types.is_numeric_dtype(dtype):
+            _refuse_words_among_numbers(frame[name], name)
             result[name] = DISCRETE
         elif pd.api.types.is_float_dtype(dtype):
             result[name] = CONTINUOUS
@@ -147,6 +151,26 @@ def column_kinds(
             " --integer on the command line)"
         )
     return result
+
+
+# A text column whose values are nearly all numbers of many different values is a numeric
+# column with a few typos ("n/a", "error"), not a variable of hundreds of states.
+MOSTLY_NUMBERS = 0.9
+MANY_VALUES = 20
+
+
+def _refuse_words_among_numbers(column: pd.Series, name) -> None:
+    values = column.dropna()
+    numbers = pd.to_numeric(values, errors="coerce")
+    if numbers.notna().mean() < MOSTLY_NUMBERS or numbers.nunique() <= MANY_VALUES:
+        return
+    words = values[numbers.isna()]
+    raise ValueError(
+        f"column {name!r} holds numbers except {len(words)} value(s) such as "
+        f"{words.iloc[0]!r} (row {words.index[0]}): as text it would be a discrete variable of "
+        f"{values.nunique()} states. Fix or remove those values, leave the column out "
+        "(--columns), or, if its states are meant to be text, declare it with kinds="
+    )
 
 
 def prepare(frame: pd.DataFrame, kinds: dict, state_names: dict | None = None) -> pd.DataFrame:

@@ -39,6 +39,66 @@ def add_pipeline(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_input(parser: argparse.ArgumentParser) -> None:
+    """The input of the verbs that look at one frame: a cloud file or a depth image."""
+    parser.add_argument(
+        "cloud",
+        nargs="?",
+        help="cloud file: .pcd (ASCII, binary or binary_compressed), .ply, .npy or .npz "
+        "(or give --depth)",
+    )
+    frame = parser.add_argument_group("a depth image instead of a cloud file")
+    frame.add_argument(
+        "--depth",
+        metavar="IMAGE",
+        help="16-bit depth image (PNG or TIFF; 0 = no depth), back-projected as PCL's grabbers do",
+    )
+    frame.add_argument(
+        "--rgb", metavar="IMAGE", help="8-bit colour image registered to --depth (same size)"
+    )
+    frame.add_argument(
+        "--intrinsics",
+        metavar="FX,FY,CX,CY",
+        help="pinhole intrinsics of --depth in pixels (a Kinect v1: 525,525,320,240)",
+    )
+    frame.add_argument(
+        "--depth-scale",
+        type=float,
+        default=None,
+        metavar="M",
+        help="metres per depth unit (default 0.001: millimetres)",
+    )
+
+
+def load_input(args):
+    """(name for messages, Cloud) of the options add_input defined."""
+    from ..cloud import load_cloud, load_rgbd
+
+    frame_options = [
+        f"--{name.replace('_', '-')}"
+        for name in ("rgb", "intrinsics", "depth_scale")
+        if getattr(args, name) is not None
+    ]
+    if args.depth is None:
+        if args.cloud is None:
+            raise ValueError("give a cloud file or --depth IMAGE --intrinsics FX,FY,CX,CY")
+        if frame_options:
+            raise ValueError(f"{frame_options[0]} goes with --depth, not with a cloud file")
+        return args.cloud, load_cloud(args.cloud)
+    if args.cloud is not None:
+        raise ValueError("give a cloud file or --depth, not both")
+    if args.intrinsics is None:
+        raise ValueError("--depth needs --intrinsics FX,FY,CX,CY (the depth camera's, in pixels)")
+    try:
+        intrinsics = [float(v) for v in args.intrinsics.split(",")]
+    except ValueError:
+        intrinsics = []
+    if len(intrinsics) != 4:
+        raise ValueError(f"--intrinsics must be four numbers FX,FY,CX,CY, got '{args.intrinsics}'")
+    scale = {} if args.depth_scale is None else {"depth_scale": args.depth_scale}
+    return args.depth, load_rgbd(args.depth, args.rgb, intrinsics=intrinsics, **scale)
+
+
 def pipeline_kwargs(args) -> dict:
     return dict(
         cluster_method=args.method,

@@ -2,20 +2,36 @@
 
 from __future__ import annotations
 
+import argparse
 import os
 
 from ..affordance_model import BUILTIN
 from ..perception import DEFAULT_DESCRIPTOR, DESCRIPTOR_KINDS
 
 
+def jobs(text: str) -> int:
+    """-j N as the number of worker processes: -1 is every core this process may run on, and
+    more than that is capped at it (each worker holds its own copy of the data, so 1000
+    workers on a few cores would only exhaust the memory)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got '{text}'") from None
+    if n == 0 or n < -1:
+        raise argparse.ArgumentTypeError(f"must be >= 1 or -1 (all cores), got {n}")
+    affinity = getattr(os, "sched_getaffinity", None)  # Linux; elsewhere every core
+    cores = (len(affinity(0)) if affinity else os.cpu_count()) or 1
+    return cores if n == -1 else min(n, cores)
+
+
 def add_jobs(parser) -> None:
     parser.add_argument(
         "-j",
         "--jobs",
-        type=int,
+        type=jobs,
         default=1,
         metavar="N",
-        help="parallel jobs (joblib; -1: all cores; default 1)",
+        help="parallel jobs (joblib; -1: all cores; at most the cores available; default 1)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
 

@@ -17,6 +17,8 @@ P2 Figs. 4-5 unless --columns says otherwise.
 
 from __future__ import annotations
 
+import sys
+
 from ._common import add_common, write_json
 
 BOOKKEEPING = (
@@ -112,6 +114,29 @@ def _typed_evidence(evidence, network, discretizer):
     return out
 
 
+def _warn_if_unseen(evidence, frame, table) -> None:
+    """A warning on stderr when no row of the table has the discrete evidence: the answer
+    then comes from the fallbacks for unseen cases, not from any observation of this one."""
+    import numpy as np
+
+    from ..bayes.table import states_of
+
+    discrete = {name: value for name, value in evidence.items() if name in states_of(frame)}
+    if not discrete:
+        return
+    seen = np.ones(len(frame), bool)
+    for name, value in discrete.items():
+        seen &= (frame[name].astype(str) == str(value)).to_numpy()
+    if not seen.any():
+        text = ", ".join(f"{name}={value}" for name, value in discrete.items())
+        print(
+            f"warning: no row of {table} has {text}; the answer rests on the fallbacks for "
+            "unseen cases (for continuous variables the fit pooled over all rows, for discrete "
+            "ones the BDeu prior's uniform columns), not on observations of this case",
+            file=sys.stderr,
+        )
+
+
 def _select_columns(frame, args) -> list:
     from ..bayes import composite
 
@@ -197,9 +222,9 @@ def run(args) -> int:
         "tiers": tiers,
     }
     if args.target:
-        result = network.query(
-            args.target, _typed_evidence(_parse_evidence(args.query), network, discretizer)
-        )
+        evidence = _typed_evidence(_parse_evidence(args.query), network, discretizer)
+        _warn_if_unseen(evidence, frame, args.table)
+        result = network.query(args.target, evidence)
         print(f"P({args.target} | {args.query}):")
         if hasattr(result, "probabilities"):
             for state, p in result.probabilities.items():

@@ -3,7 +3,15 @@
 from __future__ import annotations
 
 from ._affordances import affordance_text, prediction_json
-from ._common import add_common, add_pipeline, pipeline_kwargs, print_table, write_json
+from ._common import (
+    add_common,
+    add_input,
+    add_pipeline,
+    load_input,
+    pipeline_kwargs,
+    print_table,
+    write_json,
+)
 from ._learning import add_jobs
 
 
@@ -18,7 +26,7 @@ def add_parser(verbs) -> None:
         "model",
         help="model file written by `affordpcl train` ('builtin': the cached built-in model)",
     )
-    predict.add_argument("cloud", help="cloud file: .pcd, .ply, .npy or .npz")
+    add_input(predict)
     predict.add_argument(
         "--threshold",
         type=float,
@@ -34,18 +42,17 @@ def add_parser(verbs) -> None:
 
 
 def run(args) -> int:
-    from .. import load_cloud
     from ..affordance_model import load_affordance_model
     from ..perception import segment_objects
 
     if not 0 <= args.threshold < 1:
         raise ValueError(f"--threshold must be in [0, 1), got {args.threshold}")
     model = load_affordance_model(args.model, n_jobs=args.jobs, progress=not args.no_progress)
-    cloud = load_cloud(args.cloud)
+    name, cloud = load_input(args)
     # No descriptors here: the model computes its own kind from each object's points.
     segmentation = segment_objects(cloud, describe=False, **pipeline_kwargs(args))
     predictions = model.predict_objects(segmentation)
-    print(f"{args.cloud}: {len(segmentation.objects)} objects")
+    print(f"{name}: {len(segmentation.objects)} objects")
     rows = [
         [str(k), " ".join(f"{v:+.3f}" for v in o.centroid), affordance_text(s, args.threshold)]
         for k, (o, s) in enumerate(zip(segmentation.objects, predictions.confidences))

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from ._common import (
     add_common,
+    add_input,
     add_pipeline,
+    load_input,
     object_rows,
     pipeline_kwargs,
     print_table,
@@ -16,24 +18,23 @@ from ._common import (
 def add_parser(verbs) -> None:
     segment = verbs.add_parser(
         "segment",
-        help="objects in a cloud file (.pcd, .ply, .npy, .npz)",
+        help="objects in a cloud file (.pcd, .ply, .npy, .npz) or a depth image",
         description="Remove the big planes of a cloud, cluster the rest into "
         "objects and describe each one.",
     )
-    segment.add_argument("cloud", help="cloud file: .pcd (ASCII or binary), .ply, .npy or .npz")
+    add_input(segment)
     add_common(segment)
     add_pipeline(segment)
     segment.set_defaults(run=run)
 
 
 def run(args) -> int:
-    from .. import load_cloud
     from ..perception import segment_objects
 
-    cloud = load_cloud(args.cloud)
+    name, cloud = load_input(args)
     segmentation = segment_objects(cloud, **pipeline_kwargs(args))
     print(
-        f"{args.cloud}: {len(cloud)} points, {len(segmentation.planes)} planes removed, "
+        f"{name}: {len(cloud)} points, {len(segmentation.planes)} planes removed, "
         f"{len(segmentation.objects)} objects"
     )
     print_table(*object_rows(segmentation))

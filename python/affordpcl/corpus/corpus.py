@@ -90,6 +90,8 @@ def load_corpus(directory, *, check_meshes: bool = True) -> Corpus:
             entries = json.load(stream)
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"'{labels_path}' is not valid JSON: {error}") from error
+    except RecursionError:  # json's parser recurses once per level of nesting
+        raise ValueError(f"'{labels_path}' nests its JSON too deeply to be a labels file") from None
     if not isinstance(entries, dict) or not entries:
         raise ValueError(f"'{labels_path}' must map object ids to entries")
     objects = {}
