@@ -106,7 +106,7 @@ def test_discretizer_rules():
 def test_a_numeric_column_with_a_few_words_is_refused_by_name(tmp_path):
     """Read as text it would be a discrete variable of ~240 states; declared, it is one."""
     values = [f"{v:.3f}" for v in np.random.default_rng(0).uniform(0, 1, 240)]
-    values[17], values[90] = "n/a", "error"
+    values[17], values[90] = "oops", "error"  # (pandas reads "n/a" as missing already)
     path = tmp_path / "typos.csv"
     path.write_text("action,distance\n" + "".join(f"poke,{v}\n" for v in values))
     frame = read_table(path)

@@ -641,7 +641,8 @@ def test_fuzz_object_and_scene_views(data):
 
 # --- mutated files through the loaders, in a child with a memory cap ------------------------------
 
-FILE_FUZZ_INPUTS = 600  # ~20 s; a seeded, hence repeatable, set of mutations
+# A seeded, hence repeatable, set of mutations: 600 take ~15 s; AFFORDPCL_FILE_FUZZ=N tries more.
+FILE_FUZZ_INPUTS = int(os.environ.get("AFFORDPCL_FILE_FUZZ", "600"))
 FILE_FUZZ_MEMORY = 3 << 30
 
 
@@ -747,3 +748,4 @@ def test_fuzz_mutated_files_in_a_child(tmp_path):
         f"the child died ({result.returncode}) at {last}: {result.stderr[-800:]}"
     )
     assert last[0].startswith("done"), last
+    print(last[0])  # how many loaded and how many were refused (pytest -s shows it)

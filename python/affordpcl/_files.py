@@ -7,6 +7,7 @@ import os
 import zipfile
 import zlib
 from pathlib import Path
+from tokenize import TokenError
 
 import numpy as np
 
@@ -97,7 +98,9 @@ def _read_array(stream, size: int, where: str) -> np.ndarray:
             shape, fortran_order, dtype = np.lib.format.read_array_header_2_0(stream)
         else:
             raise ValueError(f"format version {version[0]}.{version[1]} is not read here")
-    except (ValueError, EOFError, SyntaxError) as error:
+    # numpy parses the header as a Python literal: a mutated one raises what its tokenizer
+    # and parser raise.
+    except (ValueError, EOFError, SyntaxError, TypeError, TokenError, RecursionError) as error:
         raise ValueError(f"{where} is not a NumPy array: {error}") from None
     if dtype.hasobject:
         raise ValueError(

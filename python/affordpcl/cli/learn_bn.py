@@ -223,8 +223,8 @@ def run(args) -> int:
     }
     if args.target:
         evidence = _typed_evidence(_parse_evidence(args.query), network, discretizer)
+        result = network.query(args.target, evidence)  # first: it refuses unknown states
         _warn_if_unseen(evidence, frame, args.table)
-        result = network.query(args.target, evidence)
         print(f"P({args.target} | {args.query}):")
         if hasattr(result, "probabilities"):
             for state, p in result.probabilities.items():
