@@ -1155,7 +1155,10 @@ def _assert_refused(result, path):
 
 @pytest.mark.parametrize("name", PROBE_NAMES)
 def test_hostile_files_are_refused_in_one_line(probe_files, name):
-    _assert_refused(_cli_child("segment", probe_files[name]), probe_files[name])
+    result = _cli_child("segment", probe_files[name])
+    _assert_refused(result, probe_files[name])
+    if name == "ply_with_a_list_in_its_vertices":
+        assert "list property 'ids'" in result.stderr
 
 
 @pytest.mark.parametrize(
@@ -1209,9 +1212,10 @@ def test_jobs_are_capped_at_the_cores_available():
         (["--depth", "d.png", "--intrinsics", "a,b,c,d"], "four numbers"),
     ],
 )
-def test_segment_input_options_that_do_not_go_together(args, message, capsys):
+@pytest.mark.parametrize("verb", [["segment"], ["predict", "builtin"]])
+def test_input_options_that_do_not_go_together(verb, args, message, capsys):
     from affordpcl.cli import main
 
-    assert main(["segment", *args]) == 2
+    assert main([*verb, *args]) == 2
     error = capsys.readouterr().err.strip().splitlines()
     assert len(error) == 1 and message in error[0], error

@@ -301,7 +301,9 @@ void check_ply_header(const std::string& path) {
       ++elements;
     } else if (key == "property" && element == "vertex") {
       std::string type, name;
-      words >> type >> name;
+      words >> type;
+      if (type == "list") words >> name >> name;  // the count's and the items' types
+      words >> name;
       // PCL's PLY reader asserts (aborting the process) on a list among the
       // vertex properties.
       require(type != "list", "'" + path + "' has a list property '" + printable(name) +

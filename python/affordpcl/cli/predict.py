@@ -47,8 +47,8 @@ def run(args) -> int:
 
     if not 0 <= args.threshold < 1:
         raise ValueError(f"--threshold must be in [0, 1), got {args.threshold}")
+    name, cloud = load_input(args)  # before the model, which may take minutes to train
     model = load_affordance_model(args.model, n_jobs=args.jobs, progress=not args.no_progress)
-    name, cloud = load_input(args)
     # No descriptors here: the model computes its own kind from each object's points.
     segmentation = segment_objects(cloud, describe=False, **pipeline_kwargs(args))
     predictions = model.predict_objects(segmentation)
