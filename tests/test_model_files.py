@@ -108,7 +108,7 @@ def _set(name, value):
         (_set("dual_coef_", lambda a: -a), "dual_coef_ must be >= 0"),
         (_set("label_mean_", lambda a: a + 3), "label_mean_ must lie in"),
         (_set("mu_", lambda a: a.astype(str)), "mu_ is not numeric"),
-        (lambda arrays: arrays.pop("bias_"), "no array 'bias_'"),
+        (lambda arrays: arrays.pop("bias_"), "no 'bias_' array"),
     ],
 )
 def test_arrays_a_fitted_model_cannot_have_are_refused(tmp_path, change, message):
@@ -165,18 +165,19 @@ def test_a_header_that_claims_more_than_its_data_is_refused_before_reading(tmp_p
             if info.filename != "gamma_.npy":
                 target.writestr(info.filename, source.read(info.filename))
         target.writestr("gamma_.npy", header.getvalue() + b"\0" * 64)
-    with pytest.raises(ValueError, match="claims shape"):
+    with pytest.raises(ValueError, match="declares an array of shape"):
         load_model(bad)
 
 
-def test_archives_larger_than_a_model_can_be_are_refused(tmp_path, monkeypatch):
+def test_archives_that_inflate_far_beyond_their_size_are_refused(tmp_path, monkeypatch):
     """A zip bomb (a few MB that inflate to many GB) is refused from the members' declared
-    sizes, before anything is inflated; shown with the cap lowered below a real model."""
-    from affordpcl.learn import _archive
+    sizes before anything is inflated; shown with the allowance lowered below a real model."""
+    from affordpcl import _files
 
     path, _, _ = _saved(tmp_path)
-    monkeypatch.setattr(_archive, "MAX_ARCHIVE_BYTES", 1000)
-    with pytest.raises(ValueError, match="GiB"):
+    monkeypatch.setattr(_files, "NPZ_SMALL_BYTES", 0)
+    monkeypatch.setattr(_files, "NPZ_MAX_RATIO", 0.5)
+    with pytest.raises(ValueError, match="zip bomb"):
         load_model(path)
 
 

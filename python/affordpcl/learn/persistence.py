@@ -7,7 +7,7 @@ format or descriptor version differs from this code's, because its
 predictions would silently be wrong. Nothing is ever unpickled.
 
 A model file is input like any other: loading checks sizes before decompressing
-(`_archive.read_npz`), runs the estimator's own parameter validation, and checks
+(`_files.read_npz`), runs the estimator's own parameter validation, and checks
 every array and scalar (shapes consistent with each other, finite, in range,
 labels 0/1), so a corrupted or hand-edited file is refused with what is wrong
 instead of predicting NaN, looping or answering every affordance.
@@ -21,8 +21,8 @@ from numbers import Integral
 
 import numpy as np
 
+from .._files import read_npz
 from ..perception import DESCRIPTOR_VERSION
-from ._archive import read_npz
 from .joint_svm import JointSVM
 
 FORMAT = "affordpcl-jointsvm"
@@ -81,12 +81,26 @@ def load_model(path) -> tuple[JointSVM, dict]:
     if not os.path.isfile(path):
         raise FileNotFoundError(f"no such model file: '{path}'")
     try:
-        metadata, arrays = read_npz(path, _ARRAYS)
+        arrays = read_npz(path, required=("metadata", *_ARRAYS))
+        metadata = _metadata(arrays.pop("metadata"))
         _check_versions(metadata)
         model = _model_from(metadata, arrays)
     except ValueError as error:
         raise ValueError(f"'{path}' is not a usable affordpcl model: {error}") from None
     return model, metadata["extra"]
+
+
+def _metadata(text: np.ndarray) -> dict:
+    """The JSON document of a model file's 0-d string member."""
+    if text.shape != () or text.dtype.kind != "U" or text.dtype.itemsize > 4 << 20:
+        raise ValueError("its metadata is not a JSON string of at most 1 MiB")
+    try:
+        document = json.loads(str(text))
+    except (json.JSONDecodeError, RecursionError) as error:
+        raise ValueError(f"its metadata is not valid JSON ({error})") from None
+    if not isinstance(document, dict):
+        raise ValueError("its metadata is not a JSON object")
+    return document
 
 
 def _check_versions(metadata: dict) -> None:
