@@ -263,6 +263,14 @@ def test_oversized_file_is_refused_before_parsing(tmp_path):
         load_memory(path)
 
 
+def test_deeply_nested_file_is_refused(tmp_path):
+    """100,000 nested lists (200 kB) once escaped as a RecursionError traceback."""
+    path = tmp_path / "memory.json"
+    path.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(ValueError, match="nested too deeply"):
+        load_memory(path)
+
+
 def test_missing_file(tmp_path):
     with pytest.raises(FileNotFoundError, match="does not exist"):
         load_memory(tmp_path / "absent.json")

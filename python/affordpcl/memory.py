@@ -285,6 +285,8 @@ def load_memory(path) -> ObjectMemory:
         raise ValueError(
             f"{path}: line {error.lineno}, column {error.colno}: not valid JSON: {error.msg}"
         ) from None
+    except RecursionError:
+        raise ValueError(f"{path}: nested too deeply to be a memory of object kinds") from None
     try:
         places = _value_offsets(text)
         return _memory_from(document, places)
