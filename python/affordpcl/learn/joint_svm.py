@@ -14,8 +14,8 @@ Implements docs/algorithms.md sections 8-9 (our notation):
   Q): its alpha and offset rho give b = alpha / rho, with C = 1 / rho(nu). So
   nu in (0, 1) is the regularisation parameter that cross-validation tunes.
 * raw(x) = sum_i b_i psi(y_i) k(x_i, x)  (P1 eq. 1) predicts psi(y); the inferred label
-  vector is the training label vector whose embedding is nearest to it (eq. 2: with the
-  paper's embedding every candidate has norm 1 and nearest is eq. 2's argmax exactly).
+  vector is the training label vector of largest joint score (eq. 2), or optionally the one
+  whose embedding is nearest to raw (the same for the paper's unit-norm embedding).
 * Confidences (eqs. 3-6): an affine map gamma raw + mu is fitted by least
   squares (the paper's argmax is an argmin) to the inferred 0/1 vectors; the
   residual eta is turned into a probability by a logistic CDF; the output is
@@ -83,10 +83,11 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
     output_kernel : callable or None
         K(S1, S2) on {-1, +1} sign matrices returning a PSD (n1, n2) matrix; None
         is the linear kernel <s, s'> / T. "centred" centres it on the training set.
-    decoding : "candidates" (the training label vector nearest to raw), "argmax" (the one
-        of largest joint score f(x, y), P1 eq. 2 literally: blind to the scale of raw) or
-        "hypercube" (the nearest vertex of {-1, +1}^T: componentwise; linear output kernel only).
-        With the paper's embedding "candidates" and "argmax" are the same.
+    decoding : "argmax" (default: the training label vector of largest joint score f(x, y),
+        P1 eq. 2 literally, blind to the scale of raw), "candidates" (the training label
+        vector nearest to raw) or "hypercube" (the nearest vertex of {-1, +1}^T,
+        componentwise; linear output kernel only). With the paper's embedding "argmax" and
+        "candidates" are the same (docs/algorithms.md section 8.7).
     bias : "none" (default) or "median" (post-hoc median bias added to raw).
     confidence_mode : "closeness" (default), "one_sided" or "literal"
         (docs/algorithms.md section 9.3).
@@ -146,7 +147,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         nu=0.5,
         embedding="centred",
         output_kernel=None,
-        decoding="candidates",
+        decoding="argmax",
         bias="none",
         confidence_mode="closeness",
         mu_logistic=0.5,
