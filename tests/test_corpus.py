@@ -175,3 +175,23 @@ def test_the_shared_corpus_of_scanned_meshes(shared_corpus):
     assert kit and all(not o.metric_scale for o in kit)
     plate = shared_corpus.objects["gso_plate"]
     assert plate.load_mesh().extent.max() == pytest.approx(plate.scale_m)
+
+
+@pytest.mark.parametrize(
+    "entries",
+    [
+        {"cube": {"affordances": [], "mesh": "../outside/mesh.obj"}},
+        {"cube": {"affordances": [], "mesh": "/etc/passwd"}},
+        {"..": {"affordances": []}},
+        {"../outside": {"affordances": []}},
+    ],
+)
+def test_labels_cannot_name_files_outside_the_corpus(tmp_path, entries):
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "mesh.obj").write_text(CUBE_OBJ)
+    root = tmp_path / "corpus"
+    root.mkdir()
+    _corpus(root, entries)
+    with pytest.raises(ValueError, match="leaves the corpus directory"):
+        load_corpus(root)

@@ -76,7 +76,7 @@ def add_hyper_parameters(parser) -> None:
         "default: see the verb's description)",
     )
     parser.add_argument("--coef0", type=float, help="JointSVM polynomial kernel offset")
-    parser.add_argument("--nu", type=float, help="JointSVM one-class nu in (0, 1] (regularisation)")
+    parser.add_argument("--nu", type=float, help="JointSVM one-class nu in (0, 1) (regularisation)")
     parser.add_argument(
         "--calibration",
         choices=("scalar", "per_affordance"),

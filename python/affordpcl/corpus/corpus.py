@@ -139,13 +139,25 @@ def _object(root: str, object_id: str, entry) -> CorpusObject:
     )
 
 
+def _inside_corpus(root: str, path: str, object_id: str, what: str) -> str:
+    """`path` if it lies inside the corpus directory (symbolic links resolved): a labels.json
+    is data, and must not make the reader open files elsewhere (absolute paths, '..')."""
+    base = os.path.realpath(root)
+    if os.path.commonpath([base, os.path.realpath(path)]) != base:
+        raise ValueError(f"{object_id}: {what} leaves the corpus directory '{root}'")
+    return path
+
+
 def _mesh_path(root: str, object_id: str, entry: dict) -> str:
     if "mesh" in entry:
         path = os.path.normpath(os.path.join(root, str(entry["mesh"])))
+        _inside_corpus(root, path, object_id, f"mesh '{entry['mesh']}'")
         if not os.path.isfile(path):
             raise ValueError(f"{object_id}: mesh '{entry['mesh']}' does not exist")
         return path
-    directory = os.path.join(root, object_id)
+    directory = _inside_corpus(
+        root, os.path.join(root, object_id), object_id, "the object's directory"
+    )
     meshes = (
         sorted(f for f in os.listdir(directory) if f.lower().endswith(".obj"))
         if os.path.isdir(directory)

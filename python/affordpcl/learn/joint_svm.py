@@ -231,6 +231,8 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         """
         if self.decoding == "hypercube" and self.output_kernel is not None:
             raise ValueError("decoding='hypercube' needs the linear output kernel")
+        if not np.isfinite(self.coef0):
+            raise ValueError(f"coef0 must be a finite number >= 0, got {self.coef0!r}")
         X, Y = training_data(self, X, Y)
         if groups is not None and np.shape(groups) != (len(X),):
             raise ValueError("groups must have one entry per sample")
