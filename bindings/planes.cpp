@@ -49,6 +49,13 @@ void bind_planes(py::module_& m) {
       .def_readwrite("max_depth_change_factor", &OrganizedPlaneParams::max_depth_change_factor)
       .def_readwrite("normal_smoothing_size", &OrganizedPlaneParams::normal_smoothing_size);
 
+  py::class_<SupportParams>(m, "SupportParams")
+      .def(py::init<>())
+      .def_readwrite("min_height", &SupportParams::min_height)
+      .def_readwrite("max_height", &SupportParams::max_height)
+      .def_readwrite("margin", &SupportParams::margin)
+      .def_readwrite("min_standing", &SupportParams::min_standing);
+
   m.def(
       "remove_planes_ransac",
       [](const FloatArray& points, const std::optional<IndexArray>& indices,

@@ -23,6 +23,8 @@ void bind_segmentation(py::module_& m) {
       .def_readwrite("plane_method", &SceneParams::plane_method)
       .def_readwrite("ransac", &SceneParams::ransac)
       .def_readwrite("organized", &SceneParams::organized)
+      .def_readwrite("supports_only", &SceneParams::supports_only)
+      .def_readwrite("support", &SceneParams::support)
       .def_readwrite("cluster_method", &SceneParams::cluster_method)
       .def_readwrite("euclidean", &SceneParams::euclidean)
       .def_readwrite("supervoxel", &SceneParams::supervoxel)
@@ -51,6 +53,7 @@ void bind_segmentation(py::module_& m) {
           entry["indices"] = to_array(object.indices);
           entry["properties"] = properties_to_python(object.properties);
           entry["n_texlets"] = object.n_texlets;
+          entry["texlet_cell_size"] = object.texlet_cell_size;
           entry["descriptor"] = object.descriptor.empty()
                                     ? py::object(py::none())
                                     : py::object(to_array(object.descriptor,

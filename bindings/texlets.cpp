@@ -10,6 +10,7 @@ void bind_texlets(py::module_& m) {
       .def_readwrite("cell_size", &TexletParams::cell_size)
       .def_readwrite("min_points", &TexletParams::min_points)
       .def_readwrite("min_planarity", &TexletParams::min_planarity)
+      .def_readwrite("adapt_to_spacing", &TexletParams::adapt_to_spacing)
       .def_property(
           "viewpoint",
           [](const TexletParams& p) { return std::vector<float>(p.viewpoint.data(), p.viewpoint.data() + 3); },
@@ -37,6 +38,7 @@ void bind_texlets(py::module_& m) {
         out["colors"] = t.colors.empty() ? py::object(py::none()) : py::object(to_array(t.colors, {k, 3}));
         out["planarity"] = to_array(t.planarity, {k});
         out["counts"] = to_array(t.counts, {k});
+        out["cell_size"] = t.cell_size;
         return out;
       },
       py::arg("points").noconvert(), py::arg("colors").noconvert() = py::none(),

@@ -72,6 +72,37 @@ def test_segment_rejects_absurd_parameters(scene_file):
     assert "voxel_size" in result.stderr
 
 
+def test_segment_tuning_flags_and_png(scene_file, tmp_path, capsys):
+    path, scene = scene_file
+    png = tmp_path / "segments.png"
+    out = tmp_path / "objects.json"
+    args = ["segment", str(path), "--json", str(out), "--png", str(png), "--texlet-cell", "0.02"]
+    assert main([*args, "--max-planes", "1", "--min-points", "150", "--max-size", "0.5"]) == 0
+    assert png.stat().st_size > 0
+    payload = json.loads(out.read_text())
+    assert len(payload["objects"]) == len(scene.object_labels)
+    assert len(payload["planes"]) == 1
+    # An object bound below every object's size leaves none, and says why.
+    assert main(["segment", str(path), "--max-size", "0.031"]) == 0
+    printed = capsys.readouterr().out
+    assert " 0 objects" in printed and "too large for an object" in printed
+
+
+@pytest.mark.parametrize(
+    "flag, value, message",
+    [
+        ("--max-planes", "-1", "max_planes"),
+        ("--min-points", "0", "min_points"),
+        ("--min-size", "0.7", "min_size"),
+        ("--texlet-cell", "0", "texlet_cell_size"),
+    ],
+)
+def test_segment_rejects_bad_tuning_flags(scene_file, flag, value, message):
+    result = _run("segment", str(scene_file[0]), flag, value)
+    assert result.returncode == 2
+    assert message in result.stderr and "Traceback" not in result.stderr
+
+
 def test_demo_replaces_the_missing_bowl_and_the_robot_uses_it(cli_builtin, tmp_path, capsys):
     """The main job on the built-in default: a kitchen without a bowl, the plan's container
     chosen among unknown objects, the cube put into it, judged by the simulator."""

@@ -18,6 +18,7 @@ import pytest
 
 from affordpcl import Cloud, perception
 from affordpcl.evaluate.segmentation import match_objects, segmentation_ari
+from affordpcl.plausibility import SEGMENTATION_RULE, ObjectRule
 from conftest import memo_by_identity
 
 PLANE_METHODS = ("ransac", "organized")
@@ -269,3 +270,91 @@ def test_segmentation_ari_penalises_a_background_segment():
     truth = np.r_[np.zeros(100, int), -np.ones(900, int)]
     predicted = np.r_[np.zeros(100, int), np.ones(900, int)]
     assert segmentation_ari(truth, predicted) < 0.5
+
+
+def _flat_segment(z, n=400, side=0.1, seed=0):
+    """A SegmentedObject of n points in a side x side square at height z over the plane z=0."""
+    rng = np.random.default_rng(seed)
+    points = np.column_stack(
+        [rng.uniform(0, side, n), rng.uniform(0, side, n), np.full(n, z)]
+    ).astype(np.float32)
+    points[:, 2] += rng.normal(0, 0.001, n).astype(np.float32)
+    return perception.SegmentedObject(
+        np.arange(n), points, None, perception.object_properties(points), None, 0
+    )
+
+
+def _table():
+    # z = 0 with the normal up, seen by a sensor above it.
+    return perception.Plane(np.array([0, 0, 1, 0], np.float32), np.arange(10))
+
+
+@pytest.mark.parametrize(
+    "z, reason",
+    [(-0.008, "below the support plane"), (0.004, "flat in the support plane")],
+)
+def test_the_segmentation_rule_refuses_table_pieces(z, reason):
+    rule = SEGMENTATION_RULE
+    assert reason in rule.reason(_flat_segment(z), planes=[_table()])
+
+
+def test_the_segmentation_rule_keeps_a_segment_over_the_table():
+    # The upper part of an occluded object floats over the table; the segmentation keeps
+    # it, the replacement's stricter rule does not.
+    floating = _flat_segment(0.15)
+    floating.points[:, 2] += np.linspace(0, 0.05, len(floating.points), dtype=np.float32)
+    assert SEGMENTATION_RULE.reason(floating, planes=[_table()]) is None
+    assert "not standing" in ObjectRule().reason(floating, planes=[_table()])
+
+
+def test_a_table_strip_is_too_large():
+    strip = _flat_segment(0.03, side=0.8)
+    assert "too large" in SEGMENTATION_RULE.reason(strip, planes=[])
+
+
+def test_rejected_clusters_carry_their_reason(scene):
+    s = scene("tabletop")
+    everything = perception.segment_objects(s.points, s.colors, object_rule=None, describe=False)
+    strict = ObjectRule(min_points=100, max_size=0.05, max_support_gap=None)
+    seg = perception.segment_objects(s.points, s.colors, object_rule=strict, describe=False)
+    assert len(seg.objects) + len(seg.rejected) == len(everything.objects)
+    assert seg.rejected and all("too large" in reason for _, reason in seg.rejected)
+    assert everything.rejected == []
+
+
+def test_bad_rule_and_plane_parameters_raise(scene):
+    s = scene("tabletop")
+    with pytest.raises(TypeError, match="object_rule"):
+        perception.segment_objects(s.points, object_rule="strict")
+    with pytest.raises(TypeError, match="supports_only"):
+        perception.segment_objects(s.points, supports_only=1)
+    with pytest.raises(TypeError, match="adapt_texlet_cell"):
+        perception.segment_objects(s.points, adapt_texlet_cell="yes")
+    with pytest.raises(ValueError, match="max_support_gap"):
+        ObjectRule(max_support_gap=-0.01)
+
+
+def test_every_plane_found_is_removed_without_supports_only(scene):
+    s = scene("tabletop")
+    supports = perception.segment_objects(s.points, describe=False)
+    classic = perception.segment_objects(s.points, describe=False, supports_only=False)
+    found = perception.remove_planes(s.points)
+    assert len(classic.planes) == len(found.planes)
+    assert len(supports.planes) <= len(classic.planes)
+
+
+def test_texlet_cell_grows_only_on_sparse_clouds():
+    rng = np.random.default_rng(1)
+    grid = np.stack(np.meshgrid(np.arange(20), np.arange(20)), -1).reshape(-1, 2)
+    for spacing, grows in ((0.01, True), (0.002, False)):
+        xy = (grid * spacing if spacing == 0.01 else rng.uniform(0, 0.2, (10000, 2))).astype(
+            np.float32
+        )
+        points = np.column_stack([xy, np.full(len(xy), 0.8, np.float32)])
+        patches = perception.texlets(points)
+        fixed = perception.texlets(points, adapt_to_spacing=False)
+        assert (patches.cell_size > 0.01) == grows
+        if grows:
+            assert len(patches) >= 4 and len(fixed) < 2
+        else:
+            np.testing.assert_array_equal(patches.positions, fixed.positions)

@@ -46,6 +46,51 @@ Indices without(const Indices& sorted_all, const Indices& sorted_removed) {
   return out;
 }
 
+/// Every k-th of `indices`, k chosen so that at most `limit` remain: outlines
+/// and majorities need no more.
+Indices thinned(const Indices& indices, std::size_t limit) {
+  const std::size_t stride = std::max<std::size_t>(1, indices.size() / limit);
+  Indices out;
+  out.reserve(indices.size() / stride + 1);
+  for (std::size_t k = 0; k < indices.size(); k += stride) out.push_back(indices[k]);
+  return out;
+}
+
+double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+}
+
+/// Convex hull, counter-clockwise (Andrew's monotone chain).
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  std::vector<Eigen::Vector2d> hull(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {  // lower chain
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {  // upper chain
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  hull.resize(k - 1);  // the last point repeats the first
+  return hull;
+}
+
+/// Whether q lies inside the counter-clockwise convex `hull` by at least `margin`.
+bool inside(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q, double margin) {
+  if (hull.size() < 3) return false;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& a = hull[i];
+    const Eigen::Vector2d& b = hull[(i + 1) % hull.size()];
+    if (cross(a, b, q) < margin * (b - a).norm()) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 Eigen::Vector4f fit_plane(const PointsView& points, const Indices& indices) {
@@ -216,6 +261,83 @@ PlaneRemovalResult remove_planes_organized(const PointsView& points,
     return a.inliers.size() > b.inliers.size();
   });
   return result;
+}
+
+void keep_support_planes(const PointsView& points, PlaneRemovalResult& removal,
+                         const SupportParams& params) {
+  require(params.min_height >= 0, "support min_height must be >= 0");
+  require(params.max_height > params.min_height, "support max_height must exceed min_height");
+  require(params.margin >= 0, "support margin must be >= 0");
+  require(params.min_standing >= 0, "support min_standing must be >= 0");
+  // A few thousand points trace an outline and decide a count or a majority.
+  constexpr std::size_t kOutlinePoints = 4096, kVotes = 4096;
+
+  // A plane seen from its sensor side: its coefficients and convex outline in a basis of it.
+  struct Outline {
+    Eigen::Vector4d plane;
+    Eigen::Vector3d e1, e2;
+    std::vector<Eigen::Vector2d> hull;
+    // Height above the plane when inside the outline by margin, else -infinity.
+    double height_over(const Eigen::Vector3d& p, double margin) const {
+      const Eigen::Vector2d uv(e1.dot(p), e2.dot(p));
+      return inside(hull, uv, margin) ? plane.head<3>().dot(p) + plane[3] : -INFINITY;
+    }
+  };
+  auto outline_of = [&](const Plane& plane) {
+    Outline o;
+    o.plane = plane.coefficients.cast<double>();
+    o.e1 = o.plane.head<3>().unitOrthogonal();
+    o.e2 = o.plane.head<3>().cross(o.e1);
+    std::vector<Eigen::Vector2d> uv;
+    for (int i : thinned(plane.inliers, kOutlinePoints)) {
+      const Eigen::Vector3d p = points[i].cast<double>();
+      uv.emplace_back(o.e1.dot(p), o.e2.dot(p));
+    }
+    o.hull = convex_hull(std::move(uv));
+    return o;
+  };
+  // How many of `sample` lie over `o` with a height in (min_height, max_height].
+  auto count_over = [&](const Indices& sample, const Outline& o, double max_height) {
+    return static_cast<std::size_t>(std::count_if(sample.begin(), sample.end(), [&](int i) {
+      const double h = o.height_over(points[i].cast<double>(), params.margin);
+      return h > params.min_height && h <= max_height;
+    }));
+  };
+
+  auto count_below = [&](const Indices& sample, const Outline& o) {
+    return static_cast<std::size_t>(std::count_if(sample.begin(), sample.end(), [&](int i) {
+      return o.plane.head<3>().dot(points[i].cast<double>()) + o.plane[3] < -params.min_height;
+    }));
+  };
+
+  const Indices unplaned = thinned(removal.remaining, kVotes);
+  const double unplaned_weight =
+      unplaned.empty() ? 0.0 : static_cast<double>(removal.remaining.size()) / unplaned.size();
+  std::vector<Plane> kept;
+  std::vector<Outline> supports;
+  for (Plane& plane : removal.planes) {
+    const Indices votes = thinned(plane.inliers, kVotes);
+    auto any_support = [&](auto&& test) { return std::any_of(supports.begin(), supports.end(), test); };
+    const bool face = any_support([&](const Outline& s) {
+      return 2 * count_over(votes, s, params.max_height) > votes.size();
+    });
+    if (!face) {
+      Outline o = outline_of(plane);
+      // Below a support (the floor under the table, holding it up in turn), or
+      // something stands on it.
+      const bool below = any_support([&](const Outline& s) { return 2 * count_below(votes, s) > votes.size(); });
+      if (below || unplaned_weight * count_over(unplaned, o, INFINITY) >= params.min_standing) {
+        supports.push_back(std::move(o));
+        kept.push_back(std::move(plane));
+        continue;
+      }
+    }
+    // An object's face, or a plane nothing stands on: its points go back to the objects.
+    Indices& remaining = removal.remaining;
+    const auto middle = remaining.insert(remaining.end(), plane.inliers.begin(), plane.inliers.end());
+    std::inplace_merge(remaining.begin(), middle, remaining.end());  // both ascending
+  }
+  removal.planes = std::move(kept);
 }
 
 }  // namespace affordpcl

@@ -41,15 +41,19 @@ std::vector<Indices> cluster(const PointsView& points, const ColorsView& colors,
 
 PlaneRemovalResult planes(const PointsView& points, const Indices& finite,
                           const SceneParams& params) {
+  PlaneRemovalResult removal{{}, finite};
   switch (params.plane_method) {
     case PlaneMethod::Ransac:
-      return remove_planes_ransac(points, finite, params.ransac);
+      removal = remove_planes_ransac(points, finite, params.ransac);
+      break;
     case PlaneMethod::Organized:
-      return remove_planes_organized(points, params.organized);
+      removal = remove_planes_organized(points, params.organized);
+      break;
     case PlaneMethod::None:
       break;
   }
-  return {{}, finite};
+  if (params.supports_only) keep_support_planes(points, removal, params.support);
+  return removal;
 }
 
 /// Objects standing on a plane lose their bottom to it: every point within the
@@ -192,6 +196,7 @@ SceneSegmentation segment_objects(const PointsView& points, const ColorsView& co
     for (SceneObject& object : out.objects) {
       const Texlets texlets = extract_texlets(points, colors, object.indices, params.texlets);
       object.n_texlets = texlets.size();
+      object.texlet_cell_size = texlets.cell_size;
       object.descriptor = texlets.size() >= 2
                               ? relation_histogram(texlets.positions.data(), texlets.normals.data(),
                                                    texlets.size(), params.angle_bins,

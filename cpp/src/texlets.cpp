@@ -1,5 +1,7 @@
 #include "affordpcl/texlets.h"
 
+#include <cmath>
+
 #include <Eigen/Eigenvalues>
 
 #include "affordpcl/voxel_hash.h"
@@ -24,6 +26,12 @@ struct CellSums {
 // cells whose points lie along a line or a sliver are dropped").
 constexpr double kMinSpread = 0.4;
 
+// An object is sparse for its cells when they hold fewer than this fraction of
+// min_points on average. Above it most cells still reach min_points and a
+// larger cell gains nothing (at 4 points per 1 cm cell, Kinect objects keep
+// 80-175 texlets); below it texlets vanish (none at 1.7 points per cell).
+constexpr double kSparseFraction = 0.5;
+
 }  // namespace
 
 Texlets extract_texlets(const PointsView& points, const ColorsView& colors, const Indices& indices,
@@ -41,24 +49,34 @@ Texlets extract_texlets(const PointsView& points, const ColorsView& colors, cons
   Eigen::Vector3f lower = points[point_at(0)];
   for (std::size_t k = 1; k < n; ++k) lower = lower.cwiseMin(points[point_at(k)]);
 
-  VoxelHash hash(lower, params.cell_size, n / 8);
-  std::vector<CellSums> cells;
-  for (std::size_t k = 0; k < n; ++k) {
-    const int i = point_at(k);
-    const int c = hash.cell_of(points[i]);
-    if (static_cast<std::size_t>(c) == cells.size()) {
-      cells.emplace_back();
-      cells.back().anchor = points[i].cast<double>();
+  auto accumulate = [&](float cell_size) {
+    VoxelHash hash(lower, cell_size, n / 8);
+    std::vector<CellSums> cells;
+    for (std::size_t k = 0; k < n; ++k) {
+      const int i = point_at(k);
+      const int c = hash.cell_of(points[i]);
+      if (static_cast<std::size_t>(c) == cells.size()) {
+        cells.emplace_back();
+        cells.back().anchor = points[i].cast<double>();
+      }
+      CellSums& s = cells[c];
+      const Eigen::Vector3d d = points[i].cast<double>() - s.anchor;
+      s.sum += d;
+      s.outer.noalias() += d * d.transpose();
+      if (!colors.empty()) {
+        const std::uint8_t* rgb = colors[i];
+        s.color += Eigen::Vector3d(rgb[0], rgb[1], rgb[2]);
+      }
+      ++s.count;
     }
-    CellSums& s = cells[c];
-    const Eigen::Vector3d d = points[i].cast<double>() - s.anchor;
-    s.sum += d;
-    s.outer.noalias() += d * d.transpose();
-    if (!colors.empty()) {
-      const std::uint8_t* rgb = colors[i];
-      s.color += Eigen::Vector3d(rgb[0], rgb[1], rgb[2]);
-    }
-    ++s.count;
+    return cells;
+  };
+  out.cell_size = params.cell_size;
+  std::vector<CellSums> cells = accumulate(out.cell_size);
+  const double mean_count = static_cast<double>(n) / cells.size();
+  if (params.adapt_to_spacing && mean_count < kSparseFraction * params.min_points) {
+    out.cell_size = static_cast<float>(params.cell_size * std::sqrt(params.min_points / mean_count));
+    cells = accumulate(out.cell_size);
   }
 
   const Eigen::Vector3d viewpoint = params.viewpoint.cast<double>();

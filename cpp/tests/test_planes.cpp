@@ -319,6 +319,74 @@ TEST(OrganizedPlanes, InvalidParametersThrow) {
     EXPECT_THROW(remove_planes_organized(cloud.view(), invalid[k]), InvalidArgument) << "case " << k;
 }
 
+// ---- support planes ------------------------------------------------------------
+
+// A wide, low box whose top (a plane of ~3k points) RANSAC finds after the table
+// and the floor 0.75 m below it.
+Scene table_box_and_floor() {
+  Scene scene;
+  scene.add_rect({0, 0, 0}, Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 0.4f, 0.3f);
+  scene.add_rect({0, 0, -0.75f}, Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitY(), 0.6f, 0.6f);
+  scene.add_box({0, -0.05f, 0}, {0.3f, 0.25f, 0.08f});
+  scene.look_at({0, -0.7f, 0.6f}, {0, 0, 0});
+  return scene;
+}
+
+RansacPlaneParams three_planes() {
+  RansacPlaneParams params = small_scene_ransac();
+  params.max_planes = 3;
+  return params;
+}
+
+TEST(SupportPlanes, ABoxTopGoesBackAndTheTableAndFloorStay) {
+  const Cloud cloud = sample_surfaces(table_box_and_floor(), 0.005f, 0.001f, 3);
+  PlaneRemovalResult removal = remove_planes_ransac(cloud.view(), {}, three_planes());
+  ASSERT_EQ(removal.planes.size(), 3u);
+  const Indices top = removal.planes[2].inliers;  // the smallest: the box top
+  keep_support_planes(cloud.view(), removal, {});
+  ASSERT_EQ(removal.planes.size(), 2u);
+  expect_planes_recovered(cloud, removal);  // table and floor
+  EXPECT_TRUE(std::is_sorted(removal.remaining.begin(), removal.remaining.end()));
+  EXPECT_TRUE(std::includes(removal.remaining.begin(), removal.remaining.end(), top.begin(), top.end()))
+      << "the box top's points go back to the objects";
+}
+
+TEST(SupportPlanes, TheTableAndWallStay) {
+  const Cloud cloud = sample_surfaces(table_and_wall(), 0.005f, 0.001f, 3);
+  PlaneRemovalResult removal = remove_planes_ransac(cloud.view(), {}, small_scene_ransac());
+  ASSERT_EQ(removal.planes.size(), 2u);
+  keep_support_planes(cloud.view(), removal, {});
+  EXPECT_EQ(removal.planes.size(), 2u) << "a wall behind the table's far edge is a support";
+}
+
+TEST(SupportPlanes, TheFaceOfAnObjectAloneIsNoSupport) {
+  // PCL's milk_color.pcd in miniature: a box seen without its table. Its biggest
+  // face is a plane with nothing over it: the rest of the box lies behind it.
+  Scene scene;
+  scene.add_box({0, 0, 0}, {0.3f, 0.2f, 0.3f});
+  scene.look_at({0.3f, -0.6f, 0.5f}, {0, 0, 0.15f});
+  const Cloud cloud = render(scene, {}, 0.001f, 4);  // the faces the sensor sees
+  RansacPlaneParams params;
+  params.min_inliers = 500;
+  params.max_planes = 1;
+  PlaneRemovalResult removal = remove_planes_ransac(cloud.view(), {}, params);
+  ASSERT_EQ(removal.planes.size(), 1u);
+  keep_support_planes(cloud.view(), removal, {});
+  EXPECT_TRUE(removal.planes.empty());
+  EXPECT_EQ(removal.remaining, finite_indices(cloud.view()));
+}
+
+TEST(SupportPlanes, InvalidParametersThrow) {
+  const Cloud cloud = sample_surfaces(table_and_wall(), 0.01f);
+  PlaneRemovalResult removal = remove_planes_ransac(cloud.view(), {}, small_scene_ransac());
+  SupportParams params;
+  params.max_height = params.min_height;
+  EXPECT_THROW(keep_support_planes(cloud.view(), removal, params), InvalidArgument);
+  params = {};
+  params.margin = -1;
+  EXPECT_THROW(keep_support_planes(cloud.view(), removal, params), InvalidArgument);
+}
+
 // ---- fit_plane -----------------------------------------------------------------
 
 TEST(FitPlane, ExactOnPlanarPointsAndOrientedTowardTheOrigin) {

@@ -158,6 +158,29 @@ TEST(TexletIndices, OnlyTheSelectedPointsCount) {
   }
 }
 
+// ---- cell and point spacing --------------------------------------------------
+
+TEST(TexletCell, GrowsOnASparsePatchAndStaysOnADenseOne) {
+  const Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
+  const Eigen::Vector3f center(0, 0, 0.8f);
+  // 1 cm spacing, as a cloud downsampled to 1 cm: about one point per 1 cm cell.
+  const Cloud sparse = jittered_square(rotation, center, 0.2f, 0.01f, 3);
+  TexletParams fixed;
+  fixed.adapt_to_spacing = false;
+  EXPECT_LT(extract_texlets(sparse.view(), {}, {}, fixed).size(), 2u);
+  const Texlets grown = extract_texlets(sparse.view(), {}, {}, TexletParams{});
+  EXPECT_GT(grown.cell_size, 0.01f);
+  EXPECT_LT(grown.cell_size, 0.04f);
+  EXPECT_GE(grown.size(), 4u) << "a 20 cm square at the grown cell";
+  // 2 mm spacing: 25 points per cell, the requested cell is used as it is.
+  const Cloud dense = jittered_square(rotation, center, 0.2f, 0.002f, 3);
+  const Texlets a = extract_texlets(dense.view(), {}, {}, TexletParams{});
+  const Texlets b = extract_texlets(dense.view(), {}, {}, fixed);
+  EXPECT_EQ(a.cell_size, 0.01f);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.normals, b.normals);
+}
+
 TEST(TexletParams, InvalidParametersThrowAndEmptyInputGivesNothing) {
   const Cloud blob = gaussian_blob({0, 0, 0.8f}, 0.02f, 100, 2);
   auto with = [](auto change) {

@@ -30,6 +30,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -130,6 +131,14 @@ class AffordanceModel:
     def predict_objects(self, segmentation) -> ObjectPredictions:
         """Confidences and presence scores of every object of a `perception.Segmentation`."""
         rows = [self.describe(o.points) for o in segmentation.objects]
+        for k, (obj, row) in enumerate(zip(segmentation.objects, rows)):
+            if row is None:
+                warnings.warn(
+                    f"segment {k} ({len(obj.indices)} points) cannot be described (too few "
+                    f"points or surface patches for the {self.descriptor!r} descriptor): "
+                    "no affordances predicted for it",
+                    stacklevel=2,
+                )
         described = [k for k, row in enumerate(rows) if row is not None]
         confidences, presence = [None] * len(rows), [None] * len(rows)
         if described:

@@ -12,6 +12,7 @@ leave gaps") are documented in the C++ headers under cpp/include/affordpcl/.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +31,7 @@ from ._validation import (
     require_finite_points,
     vector3,
 )
+from .plausibility import SEGMENTATION_RULE, ObjectRule
 
 __all__ = [
     "DEFAULT_DESCRIPTOR",
@@ -307,15 +309,17 @@ class Texlets:
     colors: np.ndarray | None  # (K, 3) float32 mean colour in [0, 255]
     planarity: np.ndarray  # (K,) float32 in [0, 1]
     counts: np.ndarray  # (K,) points per patch
+    cell_size: float = 0.01  # m, the cell edge used (grown on sparse clouds)
 
     def __len__(self) -> int:
         return len(self.planarity)
 
 
-def _texlet_params(cell_size, min_points, min_planarity, viewpoint, prefix=""):
+def _texlet_params(cell_size, min_points, min_planarity, viewpoint, adapt, prefix=""):
     """Texlet parameters; `prefix` turns names into the caller's argument names, for errors."""
     params = _core.TexletParams()
     params.cell_size = positive(prefix + "cell_size", cell_size)
+    params.adapt_to_spacing = flag(prefix + "adapt_to_spacing", adapt)
     params.min_points = count(prefix + "min_points", min_points, minimum=3)
     params.min_planarity = fraction(prefix + "min_planarity", min_planarity)
     params.viewpoint = [float(v) for v in vector3("viewpoint", viewpoint)]
@@ -341,6 +345,7 @@ def texlets(
     min_points: int = 5,
     min_planarity: float = 0.2,
     viewpoint=(0.0, 0.0, 0.0),
+    adapt_to_spacing: bool = True,
 ) -> Texlets:
     """Texlets of one object: planar patches from cubic cells of side `cell_size`.
 
@@ -354,16 +359,28 @@ def texlets(
         eigenvalues l0 <= l1 <= l2 (cells whose points lie along a line or a thin sliver
         are dropped too)
     viewpoint : sensor position in the cloud's frame, default the origin; normals face it
+    adapt_to_spacing : bool, default True; on a sparse cloud (the occupied cells
+        hold fewer than `min_points / 2` points on average, e.g. a cloud downsampled to
+        1 cm) the cell grows by sqrt(min_points / mean) so that a mean cell would hold
+        `min_points`; denser clouds keep `cell_size`. The cell used is
+        `Texlets.cell_size`. False always uses `cell_size`.
     """
     points = as_points(points)
     colors = as_colors(colors, points)
     subset = _object_subset(points, indices)
     if subset is not None and subset.size == 0:
         raise ValueError("the object has no finite points")
-    params = _texlet_params(cell_size, min_points, min_planarity, viewpoint)
+    params = _texlet_params(cell_size, min_points, min_planarity, viewpoint, adapt_to_spacing)
     check_grid(points if subset is None else points.reshape(-1, 3)[subset], cell_size, "cell_size")
     raw = _core.texlets(points, colors, subset, params)
-    return Texlets(raw["positions"], raw["normals"], raw["colors"], raw["planarity"], raw["counts"])
+    return Texlets(
+        raw["positions"],
+        raw["normals"],
+        raw["colors"],
+        raw["planarity"],
+        raw["counts"],
+        float(raw["cell_size"]),
+    )
 
 
 def relation_histogram(
@@ -424,6 +441,7 @@ def describe(
     viewpoint=(0.0, 0.0, 0.0),
     bins: int = 12,
     convexity: bool = False,
+    adapt_to_spacing: bool = True,
 ) -> np.ndarray:
     """An object's points -> its (bins * bins,) relation-histogram descriptor (144-D by default;
     twice that with `convexity`, see `relation_histogram`).
@@ -438,10 +456,11 @@ def describe(
         min_points=min_points,
         min_planarity=min_planarity,
         viewpoint=viewpoint,
+        adapt_to_spacing=adapt_to_spacing,
     )
     if len(patches) < 2:
         raise ValueError(
-            f"the object yields {len(patches)} texlet(s) at cell_size={cell_size} m;"
+            f"the object yields {len(patches)} texlet(s) at cell_size={patches.cell_size:.3g} m;"
             " a descriptor needs at least 2"
         )
     return relation_histogram(patches, bins=bins, convexity=convexity)
@@ -595,6 +614,7 @@ class SegmentedObject:
     descriptor: np.ndarray | None  # (2 * bins * bins,) float32 (bins * bins without convexity);
     # NaN when < 2 texlets; None if not described
     n_texlets: int
+    texlet_cell_size: float | None = None  # m, the texlet cell used; None if not described
 
     @property
     def centroid(self) -> np.ndarray:
@@ -608,8 +628,10 @@ class SegmentedObject:
 @dataclass(frozen=True)
 class Segmentation:
     objects: list[SegmentedObject]  # largest first
-    planes: list[Plane]
+    planes: list[Plane]  # the support planes removed, largest first
     timings_ms: dict[str, float] = field(default_factory=dict)
+    # Clusters the object rule refused, with its reason (`plausibility.ObjectRule`)
+    rejected: list[tuple[SegmentedObject, str]] = field(default_factory=list)
 
     def labels(self, n_points: int) -> np.ndarray:
         """Per-point labels of the flattened input: object k -> k, plane -> -2, other -> -1."""
@@ -631,6 +653,7 @@ def segment_objects(
     plane_distance: float = 0.006,
     plane_threshold_range: float = 1.0,
     min_plane_inliers: int = 5000,
+    supports_only: bool = True,
     cluster_method: str = "supervoxel",
     cluster_tolerance: float = 0.02,
     min_cluster_size: int = 100,
@@ -641,12 +664,15 @@ def segment_objects(
     texlet_cell_size: float = 0.01,
     texlet_min_points: int = 5,
     texlet_min_planarity: float = 0.2,
+    adapt_texlet_cell: bool = True,
     viewpoint=(0.0, 0.0, 0.0),
     bins: int = 12,
     convexity: bool = True,
+    object_rule: ObjectRule | None = SEGMENTATION_RULE,
     seed: int = 0,
 ) -> Segmentation:
-    """The scene pipeline: finite points, optional voxel grid, planes removed, clusters, objects.
+    """The scene pipeline: finite points, optional voxel grid, support planes removed,
+    clusters, plausible objects.
 
     Parameters
     ----------
@@ -655,7 +681,17 @@ def segment_objects(
         clusters are found on voxel centroids and mapped back to the input points
     plane_method : "ransac" (default), "organized" or "none"
     max_planes, plane_distance, plane_threshold_range, min_plane_inliers : as
-        `remove_planes` (max_planes, distance_threshold, threshold_range, min_inliers)
+        `remove_planes` (max_planes, distance_threshold, threshold_range, min_inliers);
+        max_planes is the number of planes looked for
+    supports_only : bool, default True; of the planes found (largest first) remove
+        only those that hold the scene up: the largest, and any other that does not
+        lie over one of them. A plane most of whose inliers lie 2 cm to 60 cm above a
+        support and at least 3 cm inside its outline is an object's face (a box top, a
+        box front, a plane cut through several objects) and goes back to the objects;
+        the floor below the table, a wall beyond its far edge and a table higher over
+        the floor than an object is tall are supports (docs/algorithms.md, "Support
+        planes"). False removes every plane found, as PCL's classic tabletop pipeline
+        does.
     cluster_method : "supervoxel" (default; VCCS + LCCP), "euclidean" (kd-tree) or
         "organized" (connected components over the pixel grid)
     cluster_tolerance, min_cluster_size, max_cluster_size : Euclidean clustering,
@@ -667,12 +703,19 @@ def segment_objects(
         it; 0 disables. The cluster size bounds apply before this step.
     describe : compute texlets and the relation histogram per object (default True)
     texlet_cell_size, texlet_min_points, texlet_min_planarity, viewpoint : as `texlets`
+    adapt_texlet_cell : bool, default True; `texlets`' adapt_to_spacing: the cell grows
+        on sparse (e.g. downsampled) clouds. An object that still yields fewer than 2
+        texlets keeps a NaN descriptor, with a warning naming the segment
     bins : relation histogram bins per axis, default 12
     convexity : bool, default True; split the relation histogram by pair convexity
         (`relation_histogram`). With the defaults each object's descriptor is then
         `describe_as(points, DEFAULT_DESCRIPTOR)` ("relations_convexity", 288-D), what
         views and models use, so the descriptors go straight to a trained model;
         False gives paper 1's plain (bins * bins,) histogram ("relations").
+    object_rule : `plausibility.ObjectRule` or None, default `SEGMENTATION_RULE`; clusters
+        it refuses (fragments, table edges and pieces, background, below the table) are
+        not objects but go to `Segmentation.rejected` with the reason; None keeps every
+        cluster
     seed : RANSAC subset seed
     """
     points, colors = _scene_cloud(points, colors)
@@ -693,6 +736,7 @@ def segment_objects(
         ("cluster_tolerance", "min_cluster_size", "max_cluster_size"),
     )
     params.supervoxel = _scene_supervoxel_params(supervoxel, params.euclidean)
+    params.supports_only = flag("supports_only", supports_only)
     params.bottom_cell_size = positive("bottom_cell_size", bottom_cell_size, allow_zero=True)
     _set_descriptor_params(
         params,
@@ -701,12 +745,44 @@ def segment_objects(
         texlet_min_points,
         texlet_min_planarity,
         viewpoint,
+        flag("adapt_texlet_cell", adapt_texlet_cell),
         bins,
         convexity,
     )
+    if object_rule is not None and not isinstance(object_rule, ObjectRule):
+        raise TypeError(f"object_rule must be an ObjectRule or None, got {object_rule!r}")
     _check_scene_layout(points, params.voxel_size, plane_method, cluster_method)
 
-    return _segmentation(_core.segment_objects(points, colors, params), points, colors)
+    segmentation = _segmentation(_core.segment_objects(points, colors, params), points, colors)
+    if object_rule is not None:
+        segmentation = _plausible(segmentation, object_rule)
+    if describe:
+        _warn_undescribed(segmentation.objects)
+    return segmentation
+
+
+def _plausible(segmentation: Segmentation, rule: ObjectRule) -> Segmentation:
+    """`segmentation` with the clusters `rule` refuses moved to `rejected`."""
+    kept, rejected = [], []
+    for obj in segmentation.objects:
+        reason = rule.reason(obj, planes=segmentation.planes)
+        if reason is None:
+            kept.append(obj)
+        else:
+            rejected.append((obj, reason))
+    return Segmentation(kept, segmentation.planes, segmentation.timings_ms, rejected)
+
+
+def _warn_undescribed(objects) -> None:
+    """One warning per object without a descriptor: a model cannot say anything about it."""
+    for k, obj in enumerate(objects):
+        if obj.n_texlets < 2:
+            warnings.warn(
+                f"segment {k} ({len(obj.indices)} points) cannot be described: "
+                f"{obj.n_texlets} surface patch(es) at a {100 * obj.texlet_cell_size:.1f} cm "
+                "texlet cell, a descriptor needs 2; its descriptor is NaN",
+                stacklevel=3,
+            )
 
 
 def _scene_cloud(points, colors):
@@ -750,12 +826,12 @@ def _scene_supervoxel_params(overrides, euclidean):
 
 
 def _set_descriptor_params(
-    params, describe, cell_size, min_points, min_planarity, viewpoint, bins, convexity
+    params, describe, cell_size, min_points, min_planarity, viewpoint, adapt, bins, convexity
 ) -> None:
     """Set the per-object texlet and relation-histogram parameters on the scene `params`."""
     params.describe = bool(describe)
     params.texlets = _texlet_params(
-        cell_size, min_points, min_planarity, viewpoint, prefix="texlet_"
+        cell_size, min_points, min_planarity, viewpoint, adapt, prefix="texlet_"
     )
     params.angle_bins = params.distance_bins = count("bins", bins, maximum=1024)
     params.convexity = flag("convexity", convexity)
@@ -786,6 +862,7 @@ def _segmentation(raw, points, colors) -> Segmentation:
             properties=_properties(o["properties"]),
             descriptor=o["descriptor"],
             n_texlets=int(o["n_texlets"]),
+            texlet_cell_size=float(o["texlet_cell_size"]) if o["descriptor"] is not None else None,
         )
         for o in raw["objects"]
     ]

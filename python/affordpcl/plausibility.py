@@ -1,11 +1,19 @@
-"""Which segments are plausible objects: the rule a replacement checks before it trusts one.
+"""Which segments are plausible objects: the rule segmentation and replacement apply.
 
 A segmentation returns every cluster that survived plane removal. Some are not
 objects a robot could use: fragments of a partly seen object, strips of the
 table's edge, the wall or the floor behind the table, objects cut by the image
 border (their shape, and so their descriptor, is incomplete). Predictions on
-them are unreliable in a way the confidences do not show, so
-`affordpcl.replacement` reports them and never chooses one.
+them are unreliable in a way the confidences do not show.
+
+One rule, two strictnesses (docs/algorithms.md, "Plausible objects"):
+`perception.segment_objects` drops what is no object at all with
+`SEGMENTATION_RULE` (fragments, table edges and pieces, background, anything
+below the table), and keeps the rest, even a part of an occluded object that
+floats above the table; `affordpcl.replacement` checks the default
+`ObjectRule()`, which also refuses segments cut by the image border or not
+standing on the table (their shape is incomplete), reports them and never
+chooses one.
 
 The rule (docs/architecture.md, "Plausible objects"), in the order checked:
 
@@ -15,9 +23,9 @@ The rule (docs/architecture.md, "Plausible objects"), in the order checked:
 3. in an organized cloud, no point within `border_margin` pixels of the image
    border;
 4. when a support plane was removed (the plane with the most inliers): the
-   segment stands on it: its lowest points lie within `max_support_gap` of the
-   plane, it is not flat within the plane's band (a table fragment), and it is
-   on the sensor's side of the plane.
+   segment is on the sensor's side of the plane, it is not flat within the
+   plane's band (a table fragment), and (unless `max_support_gap` is None) it
+   stands on it: its lowest points lie within `max_support_gap` of the plane.
 """
 
 from __future__ import annotations
@@ -26,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ObjectRule"]
+__all__ = ["SEGMENTATION_RULE", "ObjectRule"]
 
 #: Quantile of the plane distances taken as a segment's lowest point: robust to
 #: the few mixed pixels at depth edges that fall below the table.
@@ -45,8 +53,9 @@ class ObjectRule:
         Bounds of the largest principal extent.
     border_margin : int, default 2
         Pixels of an organized cloud's border that an object must not touch.
-    max_support_gap : float, default 0.04
-        Largest height of a segment's lowest points above the support plane.
+    max_support_gap : float or None, default 0.04
+        Largest height of a segment's lowest points above the support plane;
+        None accepts segments at any height above it (stacked and occluded objects).
     min_height : float, default 0.01
         A segment whose highest point is lower above the support plane is a
         piece of the table surface.
@@ -56,7 +65,7 @@ class ObjectRule:
     min_size: float = 0.03
     max_size: float = 0.6
     border_margin: int = 2
-    max_support_gap: float = 0.04
+    max_support_gap: float | None = 0.04
     min_height: float = 0.01
 
     def __post_init__(self):
@@ -74,6 +83,8 @@ class ObjectRule:
             raise ValueError(f"border_margin must be an integer >= 0, got {self.border_margin!r}")
         for name in ("min_size", "max_size", "max_support_gap", "min_height"):
             value = getattr(self, name)
+            if value is None and name == "max_support_gap":
+                continue
             if not np.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be a finite length >= 0, got {value!r}")
         if self.min_size >= self.max_size:
@@ -107,11 +118,17 @@ class ObjectRule:
         lowest = float(np.quantile(heights, _LOWEST_QUANTILE))
         if np.median(heights) < 0:
             return "below the support plane (floor or background)"
-        if lowest > self.max_support_gap:
+        if self.max_support_gap is not None and lowest > self.max_support_gap:
             return f"not standing on the support plane ({100 * lowest:.0f} cm above it)"
         if float(heights.max()) < self.min_height:
             return "flat in the support plane (a piece of the table)"
         return None
+
+
+#: What `perception.segment_objects` keeps by default: the rule without the checks
+#: that only an intact, standing object passes (border, support gap). 100 points
+#: is the clustering's own minimum.
+SEGMENTATION_RULE = ObjectRule(min_points=100, max_support_gap=None)
 
 
 def _support_plane(planes):

@@ -1,4 +1,5 @@
-// Removal of the big planes of a scene (table, wall, floor).
+// Removal of the big planes of a scene (table, wall, floor), and the choice of
+// those that hold the scene up (keep_support_planes).
 //
 // Two paths: iterative RANSAC on any cloud, and PCL's organized multi-plane
 // segmentation for organized (H x W) clouds. Both return planes whose normal
@@ -64,6 +65,33 @@ struct OrganizedPlaneParams {
 /// an organized cloud (height > 1).
 PlaneRemovalResult remove_planes_organized(const PointsView& points,
                                            const OrganizedPlaneParams& params);
+
+/// Which planes hold the scene up (docs/algorithms.md, "Support planes").
+///
+/// A point lies over a plane when it is more than min_height above it on the
+/// sensor's side and at least `margin` inside the convex outline of the plane's
+/// inliers projected onto it. Planes are taken largest first:
+///  * a plane most of whose inliers lie over a support already accepted, at most
+///    max_height above it, is an object's face: a box top, a box front facing
+///    the sensor, a plane cut through several objects;
+///  * any other plane is a support when most of its inliers lie below a support
+///    (more than min_height: the floor under the table), or when at least
+///    min_standing of the points in no plane lie over it (the objects on a
+///    table, objects in front of a wall). The face of an object alone (PCL's
+///    milk_color.pcd) has nothing over it: the rest of the object lies behind it.
+/// A wall rises beyond the table's far edge (outside its outline), and a table
+/// stands higher over a floor than an object is tall: neither is a face.
+struct SupportParams {
+  float min_height = 0.02f;  ///< metres above a plane; lower is the plane's own band
+  float max_height = 0.6f;   ///< metres; the tallest object (plausibility.py's max_size)
+  float margin = 0.03f;      ///< metres inside a plane's outline
+  int min_standing = 100;    ///< points over a support (a cluster's default minimum)
+};
+
+/// Drops every plane of `removal` that is not a support, moving its inliers
+/// back into removal.remaining (kept ascending).
+void keep_support_planes(const PointsView& points, PlaneRemovalResult& removal,
+                         const SupportParams& params);
 
 /// Least-squares plane through points[indices], oriented toward the origin.
 Eigen::Vector4f fit_plane(const PointsView& points, const Indices& indices);

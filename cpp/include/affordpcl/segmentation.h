@@ -1,5 +1,5 @@
 // The whole scene pipeline of paper 1 section 4.6 / paper 2 section 3.1:
-// finite points -> optional voxel grid -> big planes removed -> object clusters
+// finite points -> optional voxel grid -> support planes removed -> object clusters
 // -> per object: properties, texlets and the relation-histogram descriptor.
 #pragma once
 
@@ -24,6 +24,11 @@ struct SceneParams {
   PlaneMethod plane_method = PlaneMethod::Ransac;
   RansacPlaneParams ransac;
   OrganizedPlaneParams organized;
+  // Of the planes found, remove only those that hold the scene up; a plane that
+  // is an object's face goes back to the objects (planes.h, keep_support_planes).
+  // false removes every plane found, as PCL's classic tabletop pipeline does.
+  bool supports_only = true;
+  SupportParams support;
   ClusterMethod cluster_method = ClusterMethod::Supervoxel;
   EuclideanClusterParams euclidean;
   SupervoxelParams supervoxel;
@@ -43,6 +48,7 @@ struct SceneObject {
   ObjectProperties properties;
   std::vector<float> descriptor;   ///< (2 with convexity) * angle_bins * distance_bins; NaN when < 2 texlets
   std::size_t n_texlets = 0;
+  float texlet_cell_size = 0;      ///< metres, the cell the texlets used (texlets.h)
 };
 
 struct SceneSegmentation {

@@ -11,6 +11,15 @@
 // plane cuts the cell, and 0 for a blob. Cells below the planarity threshold
 // are not surfaces and are dropped, and so are cells whose points lie along a
 // line or a thin sliver (l1 < 0.4 l2), whose normal is poorly determined.
+//
+// The cell adapts to the cloud's point spacing (docs/algorithms.md, "Texlet
+// cell and point spacing"): a cell is a texlet only with min_points points, so
+// on a sparse cloud (one already downsampled to 1 cm, say) a 1 cm cell holds too
+// few and the object has no texlets. When the occupied cells of the requested
+// size hold fewer than min_points / 2 points on average, the cell grows by
+// sqrt(min_points / mean) (the count in a cell grows with the surface it cuts,
+// so with the square of its edge): the mean cell then holds min_points. Denser
+// objects, every simulated frame and view among them, keep cell_size.
 #pragma once
 
 #include <vector>
@@ -25,6 +34,7 @@ struct TexletParams {
   float cell_size = 0.01f;      ///< metres, edge of a texlet cell
   int min_points = 5;           ///< points a cell needs to be a texlet
   float min_planarity = 0.2f;   ///< in [0, 1]
+  bool adapt_to_spacing = true; ///< grow the cell on sparse clouds (above); false keeps cell_size
   Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();  ///< sensor position, same frame
 };
 
@@ -34,6 +44,7 @@ struct Texlets {
   std::vector<float> colors;            ///< float[k][3] mean colour in [0, 255]; empty without colours
   std::vector<float> planarity;         ///< float[k]
   std::vector<int> counts;              ///< points per texlet
+  float cell_size = 0;                  ///< metres, the cell edge used
   std::size_t size() const { return planarity.size(); }
 };
 

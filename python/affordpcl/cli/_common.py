@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 
 import numpy as np
+
+from ..plausibility import SEGMENTATION_RULE
 
 METHODS = ("supervoxel", "euclidean", "organized")
 PLANE_METHODS = ("ransac", "organized", "none")
@@ -37,15 +40,102 @@ def add_pipeline(parser: argparse.ArgumentParser) -> None:
         metavar="M",
         help="voxel grid edge in metres before segmentation (default 0: none)",
     )
+    parser.add_argument(
+        "--max-planes",
+        type=int,
+        default=2,
+        metavar="N",
+        help="planes looked for (default 2); only those that hold the scene up are removed",
+    )
+    parser.add_argument(
+        "--all-planes",
+        action="store_true",
+        help="remove every plane found, object faces too (PCL's classic pipeline)",
+    )
+    parser.add_argument(
+        "--min-points",
+        type=int,
+        default=SEGMENTATION_RULE.min_points,
+        metavar="N",
+        help="fewest points of an object (default %(default)s)",
+    )
+    parser.add_argument(
+        "--max-points",
+        type=int,
+        default=None,
+        metavar="N",
+        help="most points of an object (default: no limit)",
+    )
+    parser.add_argument(
+        "--min-size",
+        type=float,
+        default=SEGMENTATION_RULE.min_size,
+        metavar="M",
+        help="smallest largest extent of an object in metres (default %(default)s)",
+    )
+    parser.add_argument(
+        "--max-size",
+        type=float,
+        default=SEGMENTATION_RULE.max_size,
+        metavar="M",
+        help="largest extent of an object in metres (default %(default)s; a table edge is longer)",
+    )
+    parser.add_argument(
+        "--texlet-cell",
+        type=float,
+        default=0.01,
+        metavar="M",
+        help="texlet cell edge in metres (default %(default)s; grows on sparse clouds)",
+    )
 
 
 def pipeline_kwargs(args) -> dict:
+    """segment_objects keyword arguments from the options of `add_pipeline`; ValueError for
+    bad values (ObjectRule and segment_objects check them)."""
+    rule = dataclasses.replace(
+        SEGMENTATION_RULE,
+        min_points=args.min_points,
+        min_size=args.min_size,
+        max_size=args.max_size,
+    )
     return dict(
         cluster_method=args.method,
         plane_method=args.plane_method,
         voxel_size=args.voxel_size,
+        max_planes=args.max_planes,
+        supports_only=not args.all_planes,
+        min_cluster_size=args.min_points,
+        max_cluster_size=args.max_points,
+        texlet_cell_size=args.texlet_cell,
+        object_rule=rule,
         seed=args.seed,
     )
+
+
+def add_png(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--png",
+        metavar="PATH",
+        help="also write a picture of the segments, numbered as in the table, to PATH",
+    )
+
+
+def write_segmentation_png(path, cloud, segmentation) -> None:
+    """The camera image (organized clouds with colours) beside the segments, numbered as in
+    the printed table."""
+    from ..viz.segmentation import plot_segmentation
+
+    labels = segmentation.labels(len(cloud))
+    rgb = cloud.colors if cloud.organized and cloud.colors is not None else None
+    plot_segmentation(
+        path,
+        labels,
+        shape=cloud.shape if cloud.organized else None,
+        points=cloud.flat_points(),
+        rgb=rgb,
+        numbered=True,
+    )
+    print(f"wrote {path}")
 
 
 def object_rows(segmentation, matches=None, names=None):

@@ -3,7 +3,15 @@
 from __future__ import annotations
 
 from ._affordances import affordance_text, prediction_json
-from ._common import add_common, add_pipeline, pipeline_kwargs, print_table, write_json
+from ._common import (
+    add_common,
+    add_pipeline,
+    add_png,
+    pipeline_kwargs,
+    print_table,
+    write_json,
+    write_segmentation_png,
+)
 from ._learning import add_jobs
 
 
@@ -29,6 +37,7 @@ def add_parser(verbs) -> None:
     )
     add_common(predict)
     add_pipeline(predict)
+    add_png(predict)
     add_jobs(predict)  # used when 'builtin' must be trained first
     predict.set_defaults(run=run)
 
@@ -60,4 +69,6 @@ def run(args) -> int:
                 "objects": prediction_json(segmentation, predictions, args.threshold),
             },
         )
+    if args.png:
+        write_segmentation_png(args.png, cloud, segmentation)
     return 0

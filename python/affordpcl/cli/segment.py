@@ -5,11 +5,13 @@ from __future__ import annotations
 from ._common import (
     add_common,
     add_pipeline,
+    add_png,
     object_rows,
     pipeline_kwargs,
     print_table,
     segmentation_json,
     write_json,
+    write_segmentation_png,
 )
 
 
@@ -17,12 +19,13 @@ def add_parser(verbs) -> None:
     segment = verbs.add_parser(
         "segment",
         help="objects in a cloud file (.pcd, .ply, .npy, .npz)",
-        description="Remove the big planes of a cloud, cluster the rest into "
-        "objects and describe each one.",
+        description="Remove the planes that hold the scene up (table, floor, walls), "
+        "cluster the rest into objects, keep the plausible ones and describe each one.",
     )
     segment.add_argument("cloud", help="cloud file: .pcd (ASCII or binary), .ply, .npy or .npz")
     add_common(segment)
     add_pipeline(segment)
+    add_png(segment)
     segment.set_defaults(run=run)
 
 
@@ -37,7 +40,11 @@ def run(args) -> int:
         f"{len(segmentation.objects)} objects"
     )
     print_table(*object_rows(segmentation))
+    for obj, reason in segmentation.rejected:
+        print(f"not an object: {len(obj.indices)} points, {reason}")
     print("timings (ms): " + ", ".join(f"{k} {v:.1f}" for k, v in segmentation.timings_ms.items()))
     if args.json:
         write_json(args.json, segmentation_json(segmentation))
+    if args.png:
+        write_segmentation_png(args.png, cloud, segmentation)
     return 0

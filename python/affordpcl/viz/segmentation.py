@@ -21,7 +21,7 @@ def segment_colors(labels: np.ndarray, seed: int = 0) -> np.ndarray:
 
 
 def plot_segmentation(
-    path, labels, *, shape=None, points=None, rgb=None, truth=None, titles=None
+    path, labels, *, shape=None, points=None, rgb=None, truth=None, titles=None, numbered=False
 ) -> None:
     """Write a PNG of the segment labels, with the camera image and the truth beside them.
 
@@ -29,10 +29,13 @@ def plot_segmentation(
     shape : (H, W) of an organized cloud: panels are drawn as images. Otherwise
         `points` (N, 3) are drawn as a top-down scatter (x right, y down).
     rgb : optional (H, W, 3) uint8 camera image; truth : optional flat labels.
+    numbered : write each segment's label at its median pixel (or point), so that the
+        picture can be read against a printed table of the segments.
     """
     plt = pyplot()
     panels = [("camera image", rgb)] if rgb is not None else []
-    panels.append(("segments (grey: planes)", np.asarray(labels)))
+    labels = np.asarray(labels)
+    panels.append(("segments (grey: planes)", labels))
     if truth is not None:
         panels.append(("ground truth", np.asarray(truth)))
     if titles:
@@ -50,9 +53,32 @@ def plot_segmentation(
             )
             axis.invert_yaxis()
             axis.set_aspect("equal")
+        if numbered and data is labels:
+            _number_segments(axis, data, shape, points)
         axis.set_title(title)
         axis.set_xticks([])
         axis.set_yticks([])
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
+
+
+def _number_segments(axis, labels, shape, points) -> None:
+    """Each segment's label at the median of its pixels (organized) or of its (x, y)."""
+    for label in np.unique(labels[labels >= 0]):
+        where = np.flatnonzero(labels == label)
+        if shape is not None:
+            rows, cols = np.divmod(where, shape[1])
+            x, y = np.median(cols), np.median(rows)
+        else:
+            x, y = np.median(points[where, :2], axis=0)
+        axis.text(
+            x,
+            y,
+            str(label),
+            color="black",
+            fontsize=9,
+            ha="center",
+            va="center",
+            bbox={"facecolor": "white", "alpha": 0.7, "pad": 1, "linewidth": 0},
+        )
