@@ -289,13 +289,13 @@ def _table():
     return perception.Plane(np.array([0, 0, 1, 0], np.float32), np.arange(10))
 
 
-@pytest.mark.parametrize(
-    "z, reason",
-    [(-0.008, "below the support plane"), (0.004, "flat in the support plane")],
-)
-def test_the_segmentation_rule_refuses_table_pieces(z, reason):
-    rule = SEGMENTATION_RULE
-    assert reason in rule.reason(_flat_segment(z), planes=[_table()])
+def test_the_segmentation_rule_refuses_table_pieces_and_keeps_a_flat_object():
+    below = _flat_segment(-0.008)  # a strip of the table under its fitted plane
+    assert "below the support plane" in SEGMENTATION_RULE.reason(below, planes=[_table()])
+    # A knife lying on the table is an object to the segmentation, not to the replacement.
+    knife = _flat_segment(0.004)
+    assert SEGMENTATION_RULE.reason(knife, planes=[_table()]) is None
+    assert "flat in the support plane" in ObjectRule().reason(knife, planes=[_table()])
 
 
 def test_the_segmentation_rule_keeps_a_segment_over_the_table():

@@ -49,7 +49,7 @@ Indices without(const Indices& sorted_all, const Indices& sorted_removed) {
 /// Every k-th of `indices`, k chosen so that at most `limit` remain: outlines
 /// and majorities need no more.
 Indices thinned(const Indices& indices, std::size_t limit) {
-  const std::size_t stride = std::max<std::size_t>(1, indices.size() / limit);
+  const std::size_t stride = std::max<std::size_t>(1, (indices.size() + limit - 1) / limit);
   Indices out;
   out.reserve(indices.size() / stride + 1);
   for (std::size_t k = 0; k < indices.size(); k += stride) out.push_back(indices[k]);
@@ -296,14 +296,14 @@ void keep_support_planes(const PointsView& points, PlaneRemovalResult& removal,
     o.hull = convex_hull(std::move(uv));
     return o;
   };
-  // How many of `sample` lie over `o` with a height in (min_height, max_height].
-  auto count_over = [&](const Indices& sample, const Outline& o, double max_height) {
+  // How many of `sample` lie inside the outline of `o` at a height in (low, high].
+  auto count_over = [&](const Indices& sample, const Outline& o, double low, double high) {
     return static_cast<std::size_t>(std::count_if(sample.begin(), sample.end(), [&](int i) {
       const double h = o.height_over(points[i].cast<double>(), params.margin);
-      return h > params.min_height && h <= max_height;
+      return h > low && h <= high;
     }));
   };
-
+  // How many of `sample` lie more than min_height below `o`, anywhere.
   auto count_below = [&](const Indices& sample, const Outline& o) {
     return static_cast<std::size_t>(std::count_if(sample.begin(), sample.end(), [&](int i) {
       return o.plane.head<3>().dot(points[i].cast<double>()) + o.plane[3] < -params.min_height;
@@ -319,14 +319,15 @@ void keep_support_planes(const PointsView& points, PlaneRemovalResult& removal,
     const Indices votes = thinned(plane.inliers, kVotes);
     auto any_support = [&](auto&& test) { return std::any_of(supports.begin(), supports.end(), test); };
     const bool face = any_support([&](const Outline& s) {
-      return 2 * count_over(votes, s, params.max_height) > votes.size();
+      return 2 * count_over(votes, s, params.min_height, params.max_height) > votes.size();
     });
     if (!face) {
       Outline o = outline_of(plane);
       // Below a support (the floor under the table, holding it up in turn), or
-      // something stands on it.
+      // something stands on it: any unplaned point on its sensor side, since the
+      // inlier band already took the plane's own noise (a knife lying flat counts).
       const bool below = any_support([&](const Outline& s) { return 2 * count_below(votes, s) > votes.size(); });
-      if (below || unplaned_weight * count_over(unplaned, o, INFINITY) >= params.min_standing) {
+      if (below || unplaned_weight * count_over(unplaned, o, 0.0, INFINITY) >= params.min_standing) {
         supports.push_back(std::move(o));
         kept.push_back(std::move(plane));
         continue;

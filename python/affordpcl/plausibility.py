@@ -10,7 +10,7 @@ One rule, two strictnesses (docs/algorithms.md, "Plausible objects"):
 `perception.segment_objects` drops what is no object at all with
 `SEGMENTATION_RULE` (fragments, table edges and pieces, background, anything
 below the table), and keeps the rest, even a part of an occluded object that
-floats above the table; `affordpcl.replacement` checks the default
+floats above the table or a knife lying flat on it; `affordpcl.replacement` checks the default
 `ObjectRule()`, which also refuses segments cut by the image border or not
 standing on the table (their shape is incomplete), reports them and never
 chooses one.
@@ -23,9 +23,10 @@ The rule (docs/architecture.md, "Plausible objects"), in the order checked:
 3. in an organized cloud, no point within `border_margin` pixels of the image
    border;
 4. when a support plane was removed (the plane with the most inliers): the
-   segment is on the sensor's side of the plane, it is not flat within the
-   plane's band (a table fragment), and (unless `max_support_gap` is None) it
-   stands on it: its lowest points lie within `max_support_gap` of the plane.
+   segment is on the sensor's side of the plane, it reaches `min_height` above
+   it (else it is a table fragment; 0 accepts flat objects), and (unless
+   `max_support_gap` is None) it stands on it: its lowest points lie within
+   `max_support_gap` of the plane.
 """
 
 from __future__ import annotations
@@ -126,9 +127,11 @@ class ObjectRule:
 
 
 #: What `perception.segment_objects` keeps by default: the rule without the checks
-#: that only an intact, standing object passes (border, support gap). 100 points
-#: is the clustering's own minimum.
-SEGMENTATION_RULE = ObjectRule(min_points=100, max_support_gap=None)
+#: that only an intact, standing object passes (border, support gap), and without
+#: the flatness check, which would drop a knife lying on the table (table pieces
+#: lie below the plane and fail the median check). 100 points is the clustering's
+#: own minimum.
+SEGMENTATION_RULE = ObjectRule(min_points=100, max_support_gap=None, min_height=0.0)
 
 
 def _support_plane(planes):

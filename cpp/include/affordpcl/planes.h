@@ -76,8 +76,8 @@ PlaneRemovalResult remove_planes_organized(const PointsView& points,
 ///    the sensor, a plane cut through several objects;
 ///  * any other plane is a support when most of its inliers lie below a support
 ///    (more than min_height: the floor under the table), or when at least
-///    min_standing of the points in no plane lie over it (the objects on a
-///    table, objects in front of a wall). The face of an object alone (PCL's
+///    min_standing of the points in no plane lie over it at any height (the
+///    objects on a table, a knife lying flat, objects in front of a wall). The face of an object alone (PCL's
 ///    milk_color.pcd) has nothing over it: the rest of the object lies behind it.
 /// A wall rises beyond the table's far edge (outside its outline), and a table
 /// stands higher over a floor than an object is tall: neither is a face.

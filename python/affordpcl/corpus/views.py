@@ -414,6 +414,10 @@ def find_object(cloud, truth, *, params: ViewParams = ViewParams(), seed=0) -> S
         max_planes=1,
         cluster_method="euclidean",
         min_cluster_size=params.min_points,
+        # The scene views of the recorded evaluations: the one plane removed, every
+        # cluster kept (matching picks the object's).
+        supports_only=False,
+        object_rule=None,
         describe=False,
         seed=_seed(seed) % 2**32,
     )
