@@ -7,10 +7,12 @@ from ._common import (
     add_common,
     add_input,
     add_pipeline,
+    add_png,
     load_input,
     pipeline_kwargs,
     print_table,
     write_json,
+    write_segmentation_png,
 )
 from ._learning import add_jobs
 
@@ -37,6 +39,7 @@ def add_parser(verbs) -> None:
     )
     add_common(predict)
     add_pipeline(predict)
+    add_png(predict)
     add_jobs(predict)  # used when 'builtin' must be trained first
     predict.set_defaults(run=run)
 
@@ -67,4 +70,6 @@ def run(args) -> int:
                 "objects": prediction_json(segmentation, predictions, args.threshold),
             },
         )
+    if args.png:
+        write_segmentation_png(args.png, cloud, segmentation)
     return 0
