@@ -275,6 +275,7 @@ def test_the_verb_finds_every_object_of_a_simulated_frame(simulated_frame, tmp_p
     assert total["mean_ari"] > 0.9
     assert payload["categories"] == {}  # "tabletop" names no number
     assert payload["parameters"]["convention"] == "plain"
+    assert payload["parameters"]["segment_objects"]["object_rule"]["min_points"] > 0
     frame = payload["frames"][0]
     assert frame["frame"] == "tabletop.pcd" and frame["time_ms"] > 0
     assert (plots / "tabletop.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

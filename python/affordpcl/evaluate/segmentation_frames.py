@@ -13,7 +13,7 @@ from __future__ import annotations
 import os
 import re
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, is_dataclass
 
 import numpy as np
 
@@ -242,7 +242,11 @@ def evaluate_segmentation(
         "categories": "mosd"
         if categories is None
         else [[c.name, c.first, c.last] for c in categories],
-        "segment_objects": segment_kwargs,
+        # JSON-ready: an object rule (a dataclass) as its fields.
+        "segment_objects": {
+            key: asdict(value) if is_dataclass(value) else value
+            for key, value in segment_kwargs.items()
+        },
     }
     return SegmentationEvaluation(scores, parameters)
 
