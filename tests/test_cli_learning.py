@@ -223,7 +223,12 @@ def test_evaluate_writes_the_schema_and_the_figures(corpora, tmp_path, capsys):
     assert payload["affordances"]["pour_from"]["auc"] is None
     assert 0 <= payload["auc"]["mean"] <= 1 and payload["auc"]["sd"] >= 0
     pngs = sorted(p.name for p in plots.iterdir())
-    assert pngs == ["train_confusion.png", "train_roc.png", "train_roc_per_affordance.png"]
+    assert pngs == [
+        "train_confusion.png",
+        "train_reliability.png",
+        "train_roc.png",
+        "train_roc_per_affordance.png",
+    ]
     assert all((plots / p).stat().st_size > 5000 for p in pngs)
     assert "object-wise similarity" in capsys.readouterr().out
     assert "metric_scale_objects" not in payload  # every test mesh is at metric scale

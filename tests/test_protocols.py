@@ -226,7 +226,7 @@ def test_scenarios_tables_and_plots(tmp_path):
     text = all_tables(results)
     assert "object-wise similarity" in text and "tbowl_0" in text and "a+b" in text
     paths = write_plots(tmp_path, results)
-    assert len(paths) == 12
+    assert len(paths) == 16  # ROC, per-affordance ROC, confusion, reliability per scenario
     assert all((tmp_path / p).stat().st_size > 5000 for p in paths)
 
 
