@@ -9,61 +9,43 @@
 * :mod:`.composite` reproduces P2's composite-object experiments and
   :mod:`.decomposition` the experimental operators of P2 4.3;
 * :mod:`.plot` draws a network.
+
+Names load on first use (`affordpcl._lazy`): pgmpy only when a network is learned.
 """
 
-from .clg import DiscreteResult, HybridNetwork, MixtureResult
-from .composite import EXPECTED_PARENTS, CompositeReport, composite_report, learn_composite
-from .decomposition import (
-    compose,
-    decompose,
-    divergence,
-    equivalent,
-    salient_features,
-    selective_composition,
-)
-from .discretize import Discretizer, parse_discretize_spec
-from .queries import action_selection, affordance_presence, effect_prediction, object_recognition
-from .scores import BGe
-from .structure import (
-    SCORES,
-    Structure,
-    default_tiers,
-    learn_structure,
-    parse_tiers,
-    shd,
-    structure_score,
-)
-from .table import column_kinds, prepare, read_table
+from .._lazy import lazy_exports
 
-__all__ = [
-    "EXPECTED_PARENTS",
-    "SCORES",
-    "BGe",
-    "CompositeReport",
-    "DiscreteResult",
-    "Discretizer",
-    "HybridNetwork",
-    "MixtureResult",
-    "Structure",
-    "action_selection",
-    "affordance_presence",
-    "column_kinds",
-    "compose",
-    "composite_report",
-    "decompose",
-    "default_tiers",
-    "divergence",
-    "effect_prediction",
-    "equivalent",
-    "learn_composite",
-    "learn_structure",
-    "object_recognition",
-    "parse_discretize_spec",
-    "parse_tiers",
-    "prepare",
-    "read_table",
-    "salient_features",
-    "selective_composition",
-    "shd",
-    "structure_score",
-]
+_EXPORTS = {
+    "DiscreteResult": "clg",
+    "HybridNetwork": "clg",
+    "MixtureResult": "clg",
+    "EXPECTED_PARENTS": "composite",
+    "CompositeReport": "composite",
+    "composite_report": "composite",
+    "learn_composite": "composite",
+    "compose": "decomposition",
+    "decompose": "decomposition",
+    "divergence": "decomposition",
+    "equivalent": "decomposition",
+    "salient_features": "decomposition",
+    "selective_composition": "decomposition",
+    "Discretizer": "discretize",
+    "parse_discretize_spec": "discretize",
+    "action_selection": "queries",
+    "affordance_presence": "queries",
+    "effect_prediction": "queries",
+    "object_recognition": "queries",
+    "BGe": "scores",
+    "SCORES": "structure",
+    "Structure": "structure",
+    "default_tiers": "structure",
+    "learn_structure": "structure",
+    "parse_tiers": "structure",
+    "shd": "structure",
+    "structure_score": "structure",
+    "column_kinds": "table",
+    "prepare": "table",
+    "read_table": "table",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -42,6 +42,7 @@ from pgmpy.base import DAG
 from pgmpy.causal_discovery import GES, ExpertKnowledge, HillClimbSearch
 from pgmpy.structure_score import BaseStructureScore, get_scoring_method
 
+from .choices import METHODS, SCORE_NAMES
 from .scores import BGe
 from .table import CONTINUOUS, DISCRETE
 
@@ -54,7 +55,8 @@ SCORES = {
     "bic-cg": ("bic-cg", "mixed"),
     "aic-cg": ("aic-cg", "mixed"),
 }
-METHODS = ("hc", "ges")
+if tuple(SCORES) != SCORE_NAMES:
+    raise ImportError("bayes.choices.SCORE_NAMES and structure.SCORES name different scores")
 FORBIDDEN_PENALTY = -1e12
 
 #: column-name conventions of interaction logs, for the default tiers

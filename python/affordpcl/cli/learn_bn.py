@@ -36,7 +36,7 @@ BOOKKEEPING = (
 
 
 def add_parser(verbs) -> None:
-    from ..bayes.structure import METHODS, SCORES
+    from ..bayes.choices import METHODS, SCORE_NAMES
 
     p = verbs.add_parser(
         "learn-bn",
@@ -51,7 +51,7 @@ def add_parser(verbs) -> None:
     p.add_argument(
         "--score",
         required=True,
-        choices=sorted(SCORES),
+        choices=sorted(SCORE_NAMES),
         help="bic/aic: discrete; bge/bic-g: Gaussian; bic-cg/aic-cg: mixed (CLG)",
     )
     p.add_argument("--method", choices=METHODS, default="hc", help="hill climbing (default) or GES")

@@ -1,37 +1,28 @@
 """Evaluation: segmentation against ground truth; paper 1's similarity S, ROC curves, protocols,
-tables and figures."""
+tables and figures. Names load on first use (`affordpcl._lazy`)."""
 
-from .protocols import compare_training_sets, leave_one_object_out, train_test
-from .results import EvaluationResult
-from .roc import AveragedRoc, RocCurve, average_roc, rank_auc, roc_curve
-from .segmentation import (
-    ObjectMatch,
-    SegmentationScore,
-    match_objects,
-    score_segmentation,
-    segmentation_ari,
-)
-from .segmentation_frames import SegmentationEvaluation, evaluate_segmentation
-from .similarity import affordance_similarity, object_similarity, similarity
+from .._lazy import lazy_exports
 
-__all__ = [
-    "AveragedRoc",
-    "EvaluationResult",
-    "ObjectMatch",
-    "RocCurve",
-    "SegmentationEvaluation",
-    "SegmentationScore",
-    "affordance_similarity",
-    "average_roc",
-    "compare_training_sets",
-    "evaluate_segmentation",
-    "leave_one_object_out",
-    "match_objects",
-    "object_similarity",
-    "rank_auc",
-    "roc_curve",
-    "score_segmentation",
-    "segmentation_ari",
-    "similarity",
-    "train_test",
-]
+_EXPORTS = {
+    "compare_training_sets": "protocols",
+    "leave_one_object_out": "protocols",
+    "train_test": "protocols",
+    "EvaluationResult": "results",
+    "AveragedRoc": "roc",
+    "RocCurve": "roc",
+    "average_roc": "roc",
+    "rank_auc": "roc",
+    "roc_curve": "roc",
+    "ObjectMatch": "segmentation",
+    "SegmentationScore": "segmentation",
+    "match_objects": "segmentation",
+    "score_segmentation": "segmentation",
+    "segmentation_ari": "segmentation",
+    "SegmentationEvaluation": "segmentation_frames",
+    "evaluate_segmentation": "segmentation_frames",
+    "affordance_similarity": "similarity",
+    "object_similarity": "similarity",
+    "similarity": "similarity",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.metrics import adjusted_rand_score
 
 from .._validation import choice, count, fraction
 
@@ -44,6 +43,8 @@ def segmentation_ari(truth, predicted) -> float:
     used = (truth >= 0) | (predicted >= 0)
     if not used.any():
         raise ValueError("neither labelling has any object point")
+    from sklearn.metrics import adjusted_rand_score  # here: the module is imported by --help
+
     return float(adjusted_rand_score(_singletons(truth[used]), _singletons(predicted[used])))
 
 
