@@ -3,6 +3,11 @@ tables and figures. Names load on first use (`affordpcl._lazy`)."""
 
 from .._lazy import lazy_exports
 
+# Eager: `similarity` names both a submodule and its function, and importing the submodule
+# sets the package attribute to the module; binding the function here keeps it the function.
+# (The module is pure numpy.)
+from .similarity import affordance_similarity, object_similarity, similarity
+
 _EXPORTS = {
     "compare_training_sets": "protocols",
     "leave_one_object_out": "protocols",
@@ -20,9 +25,26 @@ _EXPORTS = {
     "segmentation_ari": "segmentation",
     "SegmentationEvaluation": "segmentation_frames",
     "evaluate_segmentation": "segmentation_frames",
-    "affordance_similarity": "similarity",
-    "object_similarity": "similarity",
-    "similarity": "similarity",
 }
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "AveragedRoc",
+    "EvaluationResult",
+    "ObjectMatch",
+    "RocCurve",
+    "SegmentationEvaluation",
+    "SegmentationScore",
+    "affordance_similarity",
+    "average_roc",
+    "compare_training_sets",
+    "evaluate_segmentation",
+    "leave_one_object_out",
+    "match_objects",
+    "object_similarity",
+    "rank_auc",
+    "roc_curve",
+    "score_segmentation",
+    "segmentation_ari",
+    "similarity",
+    "train_test",
+]
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
