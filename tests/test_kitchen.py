@@ -271,6 +271,29 @@ def test_a_spoon_stirs_in_the_pot(corpus):
     assert result.success and result.reach == 1.0 and result.depth > 0.03
 
 
+def test_a_spoon_grasped_where_the_camera_saw_it_stirs_in_the_pot(corpus):
+    """The grasp planned from the spoon's seen points, the hand kept off everything else seen."""
+    from affordpcl.kitchen_job import execute_stir, world_points
+
+    layout = kitchen_layout(
+        corpus, n_objects=4, seed=1, exclude_kinds=("bowl",), require=("pot", "spoon")
+    )
+    spoon = next(pl for pl in layout if pl.category == "spoon").object_id
+    pot = next(pl for pl in layout if pl.category == "pot").object_id
+    with KitchenScene(layout) as scene:
+        frame = scene.render(rng=np.random.default_rng(1))
+        body = next(b for b, pl in scene.kitchen.items() if pl.object_id == spoon)
+        pose = scene.camera_pose()
+    points, labels = frame.points.reshape(-1, 3), frame.labels().reshape(-1)
+    seen = np.isfinite(points).all(axis=1)
+    spoon_points = world_points(points[seen & (labels == body)], pose)
+    others = world_points(points[seen & (labels != body)], pose)
+    assert len(spoon_points) > 100
+    result = execute_stir(layout, spoon, spoon_points, pot, obstacles=others)
+    assert result.grasped and not result.collided
+    assert result.success and result.reach == 1.0 and result.depth > 0.03
+
+
 def test_a_knife_is_nothing_to_stir_in(corpus):
     result = _stir(corpus, 0, "knife")
     assert result.grasped and not result.success and result.reach == 0.0

@@ -84,3 +84,29 @@ def test_the_verb_refuses_a_missing_corpus_in_one_line(tmp_path, capsys):
     error = capsys.readouterr().err.strip()
     assert "\n" not in error and "none" in error
     assert main(["evaluate-replacement", "--test-corpus", str(tmp_path), "--scenes", "0"]) == 2
+
+
+def test_stirrer_scenes_hold_something_to_stir_in_and_their_choices_are_executed(corpus, builtin):
+    stirrer = next(n for n in NEEDS if n.name == "stirrer")
+    evaluation = evaluate_replacement(
+        corpus,
+        model=builtin,
+        needs=(stirrer,),
+        scenes=2,
+        seed=3,
+        no_valid_every=2,
+        execute=True,
+        progress=False,
+    )
+    from affordpcl.corpus import AFFORDANCES
+
+    labels = {o.id: {a for a, on in zip(AFFORDANCES, o.affordances) if on} for o in corpus}
+    with_tool, without = evaluation.of("stirrer")
+    for outcome in (with_tool, without):
+        # One object to stir in, which is no stirrer itself.
+        assert any(
+            "stir_null" in labels[i] and "stir_with" not in labels[i] for i in outcome.objects
+        )
+        assert (outcome.executed is None) == (outcome.chosen is None)
+    assert with_tool.valid and not without.valid
+    assert not any("stir_with" in labels[i] for i in without.objects)

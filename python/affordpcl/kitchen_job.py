@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["KitchenJob", "execute_choice", "run_kitchen_job", "world_points"]
+__all__ = ["KitchenJob", "execute_choice", "execute_stir", "run_kitchen_job", "world_points"]
 
 #: The built-in corpus the scene's objects come from: the model is trained on seed 0.
 SCENE_CORPUS_SEED = 1
@@ -102,6 +102,22 @@ def execute_choice(layout, points_world, *, seed: int = 0):
         result = put_into(cell, cube, ContainerTarget.from_points(points_world))
         after = cell.render(np.random.default_rng(seed)).colors
     return result, after
+
+
+def execute_stir(layout, tool_id: str, points_world, container_id: str, *, obstacles=None):
+    """Stir in the kitchen object `container_id` with the object `tool_id` that perception
+    chose, grasped where its seen points say, the hand kept clear of `obstacles` (seen points
+    of everything else); world frame; judged by the simulator."""
+    from .robot.tasks import KitchenWorkcell, stir_in
+
+    with KitchenWorkcell(layout, movable=(tool_id,)) as cell:
+        return stir_in(
+            cell,
+            cell.body_of(tool_id),
+            cell.body_of(container_id),
+            seen=points_world,
+            obstacles=obstacles,
+        )
 
 
 def world_points(points, camera_pose) -> np.ndarray:

@@ -37,7 +37,10 @@ def add_parser(verbs) -> None:
         help="objects per scene (default %(default)s)",
     )
     evaluate.add_argument(
-        "--execute", action="store_true", help="also run the container task on the simulated Panda"
+        "--execute",
+        action="store_true",
+        help="also run the robot's task with each choice on the simulated Panda (container: "
+        "put the cube into it; stirrer: stir with it in the scene's bowl or pot)",
     )
     evaluate.add_argument("--plots", metavar="DIR", help="write the ROC of S as a PNG into DIR")
     add_jobs(evaluate)

@@ -38,19 +38,32 @@ __all__ = ["NEEDS", "Need", "ReplacementEvaluation", "SceneOutcome", "evaluate_r
 MATCH_IOU = 0.5
 
 
+#: The robot's tasks with a chosen object: put the cube into it; stir with it in the scene's
+#: companion (the object a stirrer stirs in).
+PUT_INTO, STIR_IN = "put-into", "stir-in"
+
+
 @dataclass(frozen=True)
 class Need:
-    """What a task needs of a missing object, and the kind a task would have asked for."""
+    """What a task needs of a missing object, and the kind a task would have asked for.
+
+    task : the robot's task run with the chosen object when scenes are executed (PUT_INTO,
+        STIR_IN), or "" for none.
+    companion : affordances of the other object the task acts on (what a stirrer stirs
+        in): one object holding them, not valid for the need, is on the table in every scene.
+    """
 
     name: str
     affordances: tuple
     expected_kind: str
+    task: str = ""
+    companion: tuple = ()
 
 
 NEEDS = (
-    Need("container", ("pour_into", "drop_into"), "bowl"),
+    Need("container", ("pour_into", "drop_into"), "bowl", task=PUT_INTO),
     Need("pourer", ("pour_from",), "pitcher"),
-    Need("stirrer", ("stir_with",), "spoon"),
+    Need("stirrer", ("stir_with",), "spoon", task=STIR_IN, companion=("stir_null",)),
     Need("cutter", ("cut_with",), "knife"),
 )
 
@@ -179,23 +192,43 @@ class ReplacementEvaluation:
         }
 
 
-def _valid_ids(corpus, need: Need) -> list:
-    """Metric-scale objects of the corpus whose labels hold the need, not of its kind."""
+def _holding(corpus, affordances, *, besides: str) -> list:
+    """Metric-scale objects of the corpus whose labels hold every affordance, not of the
+    kind `besides`."""
     from ..corpus import AFFORDANCES
 
-    wanted = [AFFORDANCES.index(a) for a in need.affordances]
+    wanted = [AFFORDANCES.index(a) for a in affordances]
     return sorted(
         o.id
         for o in corpus
-        if o.metric_scale
-        and o.category != need.expected_kind
-        and all(o.affordances[k] for k in wanted)
+        if o.metric_scale and o.category != besides and all(o.affordances[k] for k in wanted)
     )
+
+
+def _valid_ids(corpus, need: Need) -> list:
+    """Metric-scale objects of the corpus whose labels hold the need, not of its kind."""
+    return _holding(corpus, need.affordances, besides=need.expected_kind)
+
+
+def _companions(corpus, need: Need, valid) -> list:
+    """Objects that can be the need's companion: they hold its affordances, are not valid."""
+    if not need.companion:
+        return [None]
+    found = [
+        i for i in _holding(corpus, need.companion, besides=need.expected_kind) if i not in valid
+    ]
+    if not found:
+        raise ValueError(
+            f"the test corpus has no metric-scale object holding {', '.join(need.companion)} "
+            f"(what a {need.name} acts on)"
+        )
+    return found
 
 
 def _layout(corpus, need: Need, seed: int, index: int, n_objects: int, no_valid_every: int):
     """The kitchen layout of one scene: without any valid object, or with one required, tried
-    in the seed's order among the valid objects until one fits the table."""
+    in the seed's order among the valid objects until one fits the table; with the need's
+    companion, tried in the seed's order likewise."""
     from ..robot.kitchen import kitchen_layout
 
     valid = _valid_ids(corpus, need)
@@ -204,21 +237,27 @@ def _layout(corpus, need: Need, seed: int, index: int, n_objects: int, no_valid_
             f"the test corpus has no metric-scale object valid as a {need.name} "
             f"({', '.join(need.affordances)}) besides {need.expected_kind}s"
         )
-    if no_valid_every and index % no_valid_every == no_valid_every - 1:
-        return kitchen_layout(
-            corpus, n_objects=n_objects, seed=seed, exclude_kinds=(need.expected_kind, *valid)
-        )
-    for pick in np.random.default_rng(seed).permutation(valid):
-        try:
-            return kitchen_layout(
-                corpus,
-                n_objects=n_objects,
-                seed=seed,
-                exclude_kinds=(need.expected_kind,),
-                require=(str(pick),),
-            )
-        except RuntimeError:  # too long for the table region, or no stable pose
-            continue
+    companions = _companions(corpus, need, valid)
+    # Its own stream: the valid objects' order is the seed's with or without a companion.
+    companions = [
+        companions[k] for k in np.random.default_rng([seed, 1]).permutation(len(companions))
+    ]
+    no_valid = bool(no_valid_every) and index % no_valid_every == no_valid_every - 1
+    picks = [None] if no_valid else [str(v) for v in np.random.default_rng(seed).permutation(valid)]
+    excluded = (need.expected_kind, *valid) if no_valid else (need.expected_kind,)
+    for pick in picks:
+        for companion in companions:
+            required = tuple(str(r) for r in (pick, companion) if r is not None)
+            try:
+                return kitchen_layout(
+                    corpus,
+                    n_objects=n_objects,
+                    seed=seed,
+                    exclude_kinds=excluded,
+                    require=required,
+                )
+            except RuntimeError:  # too long for the table region, or no stable pose
+                continue
     raise ValueError(f"no valid {need.name} of the test corpus fits on the table")
 
 
@@ -263,7 +302,7 @@ def _one_scene(
         Cloud(frame.points, frame.colors), set(need.affordances), model=model, **replace_options
     )
     names = _match(frame, kitchen, result.candidates)
-    holds = {p.object_id: all(p.affords(a) for a in need.affordances) for p in kitchen.values()}
+    holds = {p.object_id: _holds(p, need.affordances) for p in kitchen.values()}
     candidates = tuple(
         (name, c.similarity, c.accept, bool(holds.get(name, False)))
         for name, c in zip(names, result.candidates)
@@ -274,11 +313,8 @@ def _one_scene(
         else names[[c.object for c in result.candidates].index(result.chosen)]
     )
     executed = None
-    if execute and need.name == "container" and result.choice is not None:
-        from ..kitchen_job import execute_choice, world_points
-
-        seen = world_points(frame.points.reshape(-1, 3)[result.choice.indices], camera_pose)
-        executed = bool(execute_choice(layout, seen, seed=seed)[0].success)
+    if execute and need.task and result.choice is not None:
+        executed = _execute(need, layout, chosen, frame, result.choice.indices, camera_pose, seed)
     return SceneOutcome(
         need.name,
         seed,
@@ -289,6 +325,31 @@ def _one_scene(
         candidates,
         executed,
     )
+
+
+def _execute(need: Need, layout, chosen: str, frame, indices, camera_pose, seed: int) -> bool:
+    """Run the need's task with the chosen object, the segment of `indices` in the frame:
+    whether the simulator judges it done."""
+    from ..kitchen_job import execute_choice, execute_stir, world_points
+
+    points = frame.points.reshape(-1, 3)
+    seen = world_points(points[indices], camera_pose)
+    if need.task == PUT_INTO:
+        return bool(execute_choice(layout, seen, seed=seed)[0].success)
+    if not chosen:  # the chosen segment is no object (a fragment): nothing to pick up
+        return False
+    others = np.ones(len(points), dtype=bool)
+    others[indices] = False
+    others &= np.isfinite(points).all(axis=1)
+    obstacles = world_points(points[others], camera_pose)
+    companion = next(
+        p.object_id for p in layout if p.object_id != chosen and _holds(p, need.companion)
+    )
+    return bool(execute_stir(layout, chosen, seen, companion, obstacles=obstacles).success)
+
+
+def _holds(placement, affordances) -> bool:
+    return all(placement.affords(a) for a in affordances)
 
 
 def evaluate_replacement(
@@ -316,7 +377,9 @@ def evaluate_replacement(
     seed : int, default 0; every scene's layout and noise derive from it.
     n_objects : int, default 5; objects per scene.
     no_valid_every : int, default 4; every such scene has no valid object (0: none).
-    execute : bool, default False; run the robot's task (the container need).
+    execute : bool, default False; run the robot's task of each need that has one (the
+        container's: put the cube into the chosen object; the stirrer's: stir with it in the
+        scene's companion).
     n_jobs : int, default 1; scenes in parallel (joblib processes).
     replace_options : dict of `find_replacements` options (threshold, min_similarity).
     """

@@ -47,6 +47,12 @@ _DESCENT_SPEED = 0.1  # m/s for the guarded descent of a grasp
 _CONTACT_FORCE = 2.0  # N that stops a guarded descent
 _LIFT = 0.08  # m a grasp lifts the object
 _IDLE_STEPS = 240  # physics steps (1 s) of noAction
+# The Panda's hand about the tool point at the end of a grasp's descent (its links' bounding
+# boxes, measured in pybullet): the palm spans this far along the grasp's heading and across
+# it, from this height above the tool point up; the fingers this far across.
+_PALM_ALONG, _PALM_ACROSS, _PALM_LOW = 0.036, 0.108, 0.035
+_FINGER_ACROSS = 0.05
+_CLEARANCE = 0.01  # m kept between the hand and what is seen around a grasp
 
 
 @dataclass(frozen=True)
@@ -231,6 +237,45 @@ def grasp_point(target: Target, pos: float) -> tuple[np.ndarray, float]:
     return point, float(np.arctan2(axis[1], axis[0]))
 
 
+def clear_grasp_position(
+    target: Target, preferred: float, obstacles, *, min_height: float = 0.0
+) -> float:
+    """The grasp position along ``target`` nearest ``preferred`` at which the hand, down at
+    the end of its descent, keeps clear of ``obstacles``; ``preferred`` if none does.
+
+    ``obstacles`` are seen points of everything but the target, world frame, shape (n, 3);
+    those within a clearance of the table are the table. Positions are tried every 5 % of
+    the target's length.
+    """
+    obstacles = np.asarray(obstacles, dtype=np.float64)
+    if obstacles.ndim != 2 or obstacles.shape[1] != 3:
+        raise ValueError(f"obstacles must be an (n, 3) array of points, got {obstacles.shape}")
+    obstacles = obstacles[obstacles[:, 2] > target.table_z + _CLEARANCE]  # NaN: not kept
+    positions = sorted(np.linspace(0.1, 0.9, 17), key=lambda pos: abs(pos - preferred))
+    for pos in [preferred, *positions]:
+        if _hand_clear(target, float(pos), obstacles, min_height):
+            return float(pos)
+    return preferred
+
+
+def _hand_clear(target, pos, obstacles, min_height) -> bool:
+    top, heading = grasp_point(target, pos)
+    offset = obstacles - _grasp_bottom(top, target, min_height)
+    along = offset[:, 0] * np.cos(heading) + offset[:, 1] * np.sin(heading)
+    across = np.abs(offset[:, 1] * np.cos(heading) - offset[:, 0] * np.sin(heading))
+    near = np.abs(along) < _PALM_ALONG + _CLEARANCE
+    palm = (across < _PALM_ACROSS + _CLEARANCE) & (offset[:, 2] > _PALM_LOW - _CLEARANCE)
+    fingers = across < _FINGER_ACROSS + _CLEARANCE  # down to the table
+    return not (near & (palm | fingers)).any()
+
+
+def _grasp_bottom(top, target, min_height) -> np.ndarray:
+    """Where the tool point ends a grasp's descent: 2 cm below the top (or to the table)."""
+    bottom = top - (0, 0, min(0.02, (top[2] - target.table_z) / 2))
+    bottom[2] = max(bottom[2], target.table_z + min_height)
+    return bottom
+
+
 def pick(robot, target: Target, pos: float = 0.5, watch=()) -> MotionReport:
     """Grasp ``target`` as the ``grasp`` action does, and keep holding it, lifted.
 
@@ -247,11 +292,8 @@ def pick(robot, target: Target, pos: float = 0.5, watch=()) -> MotionReport:
 
 def _grasp(robot, action, target, watch) -> MotionReport:
     top, heading = grasp_point(target, action.pos)
-    # Fingers close across the axis; they reach 2 cm below the top (or to the table).
-    orientation = _down(heading)
-    depth = min(0.02, (top[2] - target.table_z) / 2)
-    bottom = top - (0, 0, depth)
-    bottom[2] = max(bottom[2], target.table_z + robot.min_height)
+    orientation = _down(heading)  # the fingers close across the axis
+    bottom = _grasp_bottom(top, target, robot.min_height)
     report = robot.set_gripper(MAX_FINGER_OPENING, steps=60)
     above = top + (0, 0, _ABOVE)
     report = report.merge(

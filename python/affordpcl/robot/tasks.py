@@ -26,7 +26,7 @@ import pybullet as p
 
 from ..sim.camera import KinectCamera
 from ..sim.layout import DEFAULT_EYE, DEFAULT_TARGET, TABLE_TOP_Z
-from .actions import Target, pick
+from .actions import Target, clear_grasp_position, pick
 from .arm import HOME, MAX_FINGER_OPENING, MotionReport
 from .footprints import footprint_polygon, inside_polygon, polygon_distance
 from .kitchen import CONCAVE_MARGIN, KitchenLayout, Placement
@@ -624,7 +624,13 @@ _STIR_SPEED = 0.15  # m/s
 
 
 def stir_in(
-    workcell: KitchenWorkcell, tool: int, container, *, truth: int | None = None
+    workcell: KitchenWorkcell,
+    tool: int,
+    container,
+    *,
+    truth: int | None = None,
+    seen=None,
+    obstacles=None,
 ) -> StirResult:
     """Pick up ``tool`` by its narrower end, hold it hanging down, and stir in ``container``.
 
@@ -643,6 +649,15 @@ def stir_in(
         As in :func:`put_into`.
     truth : int, optional
         The body the tip is judged against; as in :func:`put_into`.
+    seen : array_like, shape (n, 3), optional
+        The tool's points as perception saw them, world frame: where it is
+        grasped is planned from them. Default: its whole mesh (ground truth).
+        Once held, the tool is followed by its body's pose, as a robot that
+        knows what its hand holds would.
+    obstacles : array_like, shape (m, 3), optional
+        Seen points of everything else, world frame: the grasp moves along the
+        tool, away from its narrower end if need be, until the hand clears them
+        (:func:`~affordpcl.robot.actions.clear_grasp_position`).
 
     Returns
     -------
@@ -657,7 +672,10 @@ def stir_in(
     elif truth is None:
         truth = _body_under(workcell, container.centroid[:2])
     robot, watch = workcell.robot, (tool,)
-    target, pos = _tool_target(workcell, tool)
+    points = _mesh_points(workcell, tool) if seen is None else _seen_points(seen)
+    target, pos = _tool_target(points)
+    if obstacles is not None:
+        pos = clear_grasp_position(target, pos, obstacles, min_height=robot.min_height)
     motion = pick(robot, target, pos, watch)
     grasped = robot.finger_distance() > _HELD / 2  # a handle can be thin
     reach, depth = 0.0, -np.inf
@@ -725,9 +743,17 @@ def _mesh_points(workcell, body) -> np.ndarray:
     return centred @ rotation.T + position
 
 
-def _tool_target(workcell, tool) -> tuple[Target, float]:
-    """The tool as perception would see it, and where to grasp it: near its narrower end."""
-    points = _mesh_points(workcell, tool)
+def _seen_points(seen) -> np.ndarray:
+    points = np.asarray(seen, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) < 3:
+        raise ValueError(f"seen must be an (n >= 3, 3) array of points, got shape {points.shape}")
+    if not np.isfinite(points).all():
+        raise ValueError("seen holds non-finite coordinates")
+    return points
+
+
+def _tool_target(points) -> tuple[Target, float]:
+    """The tool seen as ``points`` (world frame), and where to grasp it: near its narrower end."""
     flat = points[:, :2] - points[:, :2].mean(axis=0)
     axis = np.linalg.eigh(np.cov(flat.T))[1][:, -1]
     target = Target(points, np.array([*axis, 0.0]), TABLE_TOP_Z)
