@@ -12,6 +12,7 @@ import argparse
 import sys
 
 from .. import __version__
+from ..parallel import on_cluster
 from . import (
     demo,
     evaluate,
@@ -57,7 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args)
+        with on_cluster(getattr(args, "scheduler", None)):
+            return args.run(args)
     except (ValueError, TypeError, OSError) as error:
         print(f"affordpcl {args.verb}: error: {error}", file=sys.stderr)
         return 2

@@ -33,6 +33,12 @@ def add_jobs(parser) -> None:
         metavar="N",
         help="parallel jobs (joblib; -1: all cores; at most the cores available; default 1)",
     )
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the parallel steps on the Dask cluster of this scheduler (tcp://host:8786; "
+        "default $AFFORDPCL_SCHEDULER, else this machine's processes: --jobs)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
 
 

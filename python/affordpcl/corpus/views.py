@@ -562,14 +562,16 @@ def corpus_views(
     if len(set(ids)) != len(ids):
         raise ValueError("object ids must be unique")
     cache = None if cache_dir is False else ViewCache(cache_dir)
-    blocks = _render_objects(objects, params, mode, seed, cache, n_jobs, progress)
+    X, counts, skipped_per_object = _render_objects(
+        objects, params, mode, seed, cache, n_jobs, progress
+    )
     unseen_objects = {
         obj.id: {
             "category": obj.category,
             "labels": np.asarray(obj.affordances, dtype=int).tolist(),
         }
-        for obj, (X, _) in zip(objects, blocks)
-        if len(X) == 0
+        for obj, count in zip(objects, counts)
+        if count == 0
     }
     if unseen_objects and unseen == "raise":
         raise ValueError(
@@ -583,17 +585,16 @@ def corpus_views(
             RuntimeWarning,
             stacklevel=2,
         )
-    skipped = sum(n for X, n in blocks if len(X))
-    total = sum(len(X) + n for X, n in blocks if len(X))
+    skipped = sum(n for n, count in zip(skipped_per_object, counts) if count)
+    total = sum(n + count for n, count in zip(skipped_per_object, counts) if count)
     if skipped:
         warnings.warn(
             f"{skipped} of {total} views skipped: too few points for a descriptor",
             RuntimeWarning,
             stacklevel=2,
         )
-    counts = [len(X) for X, _ in blocks]
     return ViewSet(
-        X=np.concatenate([X for X, _ in blocks]),
+        X=X,
         Y=np.repeat(np.array([obj.affordances for obj in objects], dtype=np.uint8), counts, axis=0),
         groups=np.repeat(np.array(ids, dtype=str), counts),
         categories=np.repeat(np.array([obj.category for obj in objects], dtype=str), counts),
@@ -622,13 +623,52 @@ def _check_view_arguments(params, mode: str, unseen: str, n_jobs) -> None:
         raise ValueError(f"n_jobs must be a non-zero integer, got {n_jobs!r}")
 
 
-def _render_objects(objects, params, mode, seed, cache, n_jobs, progress) -> list:
-    """[(descriptors, skipped views)] of every object, in parallel, with a progress bar."""
-    from joblib import Parallel, delayed
-    from tqdm.auto import tqdm
+def _render_objects(objects, params, mode, seed, cache, n_jobs, progress) -> tuple:
+    """(descriptors of every object's views in one array, views per object, skipped views per
+    object), rendered in parallel. Each object's block is copied into the array as it arrives,
+    the array allocated once for every view the objects can have: no view is held twice."""
+    from joblib import delayed
+
+    from ..parallel import iter_tasks
 
     jobs = (delayed(_object_descriptors)(obj, params, mode, seed, cache) for obj in objects)
-    results = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    return list(
-        tqdm(results, total=len(objects), desc=f"{mode} views", unit="object", disable=not progress)
-    )
+    stack = _Stack(len(objects) * params.n_views, params.descriptor_size)
+    counts, skipped = [], []
+    for X, n in iter_tasks(
+        jobs,
+        total=len(objects),
+        n_jobs=n_jobs,
+        description=f"{mode} views",
+        unit="object",
+        progress=progress,
+    ):
+        stack.append(X)
+        counts.append(len(X))
+        skipped.append(n)
+    return stack.array(), counts, skipped
+
+
+class _Stack:
+    """Rows appended into one preallocated array (grown only if more rows come than said)."""
+
+    def __init__(self, capacity: int, width: int):
+        self._capacity, self._width = capacity, width
+        self._rows, self._n = None, 0
+
+    def append(self, block: np.ndarray) -> None:
+        if len(block) == 0:
+            return
+        if self._rows is None:
+            self._rows = np.empty((max(self._capacity, len(block)), self._width), block.dtype)
+        elif self._n + len(block) > len(self._rows):
+            self._rows = np.concatenate([self._rows[: self._n], block])
+            self._n = len(self._rows)
+            return
+        self._rows[self._n : self._n + len(block)] = block
+        self._n += len(block)
+
+    def array(self) -> np.ndarray:
+        if self._rows is None:
+            return np.zeros((0, self._width), dtype=np.float32)  # as _descriptors makes them
+        self._rows.resize((self._n, self._width), refcheck=False)  # in place: no copy
+        return self._rows

@@ -29,12 +29,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import delayed
 from sklearn.base import clone
-from tqdm.auto import tqdm
 
 from ..corpus.view_set import ViewSet
 from ..learn.selection import balanced_draw
+from ..parallel import run_tasks
 from .results import EvaluationResult, label_profiles
 from .roc import DEFAULT_THRESHOLDS
 
@@ -104,8 +104,9 @@ def _check_protocol(runs, per_affordance, negative_rate, min_confidence):
 def _run_jobs(jobs, total, n_jobs, progress, description):
     """Results of the `total` delayed calls `jobs` (an iterable, consumed lazily) in order,
     with a progress bar."""
-    results = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    return list(tqdm(results, total=total, desc=description, disable=not progress, leave=False))
+    return run_tasks(
+        jobs, total=total, n_jobs=n_jobs, description=description, progress=progress, leave=False
+    )
 
 
 def train_test(

@@ -383,10 +383,10 @@ def evaluate_replacement(
     n_jobs : int, default 1; scenes in parallel (joblib processes).
     replace_options : dict of `find_replacements` options (threshold, min_similarity).
     """
-    from joblib import Parallel, delayed
-    from tqdm.auto import tqdm
+    from joblib import delayed
 
     from ..affordance_model import AffordanceModel, load_affordance_model
+    from ..parallel import run_tasks
 
     if isinstance(scenes, bool) or int(scenes) != scenes or scenes < 1:
         raise ValueError(f"scenes must be a positive integer, got {scenes!r}")
@@ -409,11 +409,13 @@ def evaluate_replacement(
             )
             for i, s in enumerate(seeds)
         ]
-    results = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    outcomes = list(
-        tqdm(
-            results, total=len(jobs), desc="replacement scenes", unit="scene", disable=not progress
-        )
+    outcomes = run_tasks(
+        jobs,
+        total=len(jobs),
+        n_jobs=n_jobs,
+        description="replacement scenes",
+        unit="scene",
+        progress=progress,
     )
     return ReplacementEvaluation(
         tuple(outcomes),
