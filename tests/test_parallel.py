@@ -116,3 +116,28 @@ def test_an_unreachable_scheduler_is_named(monkeypatch):
         on_cluster("tcp://127.0.0.1:9"),
     ):
         run_tasks([delayed(_draw)(0)], total=1)
+
+
+def test_a_model_selection_grid_picks_the_same_on_the_cluster(cluster):
+    from affordpcl.learn.selection import select_model
+
+    rng = np.random.default_rng(1)
+    family = np.repeat([0, 1, 2], 12)
+    X = np.eye(3)[family].repeat(8, axis=1) + rng.uniform(0, 0.4, (36, 24))
+    Y = np.array(
+        [
+            [1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0],
+            [0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0],
+            [0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0],
+        ],
+        dtype=np.uint8,
+    )[family]
+    groups = np.array([f"o{f}_{k % 3}" for k, f in enumerate(family)])
+    grid = {"degree": [1, 5], "nu": [0.2, 0.5]}
+
+    def search():
+        found = select_model(X, Y, groups, param_grid=grid, n_splits=3, progress=False)
+        return found.best_params_, found.cv_results_["mean_test_score"].tobytes()
+
+    here, there = _both(cluster, search)
+    assert here == there

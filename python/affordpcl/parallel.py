@@ -20,7 +20,14 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
 
-__all__ = ["SCHEDULER_ENV", "iter_tasks", "on_cluster", "run_tasks", "scheduler_address"]
+__all__ = [
+    "SCHEDULER_ENV",
+    "iter_tasks",
+    "joblib_backend",
+    "on_cluster",
+    "run_tasks",
+    "scheduler_address",
+]
 
 #: Environment variable naming the Dask scheduler to run on (e.g. tcp://10.0.0.5:8786).
 SCHEDULER_ENV = "AFFORDPCL_SCHEDULER"
@@ -74,17 +81,33 @@ def iter_tasks(
     order, with a progress bar (kept when done if `leave`): in `n_jobs` local processes, or
     on the Dask cluster of `scheduler_address`. A caller that stores each result as it comes
     never holds them all twice."""
-    from joblib import Parallel, delayed, parallel_config
+    from joblib import Parallel, delayed
     from tqdm.auto import tqdm
 
     tasks = (delayed(_one_thread)(call, args, kwargs) for call, args, kwargs in tasks)
     bar = dict(total=total, desc=description, unit=unit, disable=not progress, leave=leave)
+    with joblib_backend() as remote:
+        parallel = Parallel(n_jobs=-1 if remote else n_jobs, return_as="generator")
+        yield from tqdm(parallel(tasks), **bar)
+
+
+@contextmanager
+def joblib_backend(local: str | None = None):
+    """joblib's backend inside the block, for code that calls joblib itself (scikit-learn's
+    ``n_jobs``): the Dask cluster of `scheduler_address` if there is one, else `local`
+    (None: joblib's default). Yields whether the work goes to a cluster."""
+    from joblib import parallel_config
+
     address = scheduler_address()
     if address is None:
-        yield from tqdm(Parallel(n_jobs=n_jobs, return_as="generator")(tasks), **bar)
+        if local is None:
+            yield False
+            return
+        with parallel_config(backend=local):
+            yield False
         return
     with _client(address) as client, parallel_config(backend="dask", client=client):
-        yield from tqdm(Parallel(n_jobs=-1, return_as="generator")(tasks), **bar)
+        yield True
 
 
 def _one_thread(call, args, kwargs):

@@ -4,16 +4,17 @@ object (`select_model`), and paper 1's balanced draw of training views (`balance
 Parallel fits run in threads, not processes: LIBSVM and BLAS release the GIL,
 so threads use the cores as well, while sharing the training data instead of
 copying it into every worker, and a tqdm bar can count finished fits directly
-(a score call ticks it; processes could not). The final refit is not counted.
+(a score call ticks it; processes could not). The final refit is not counted. Inside
+`affordpcl.parallel.on_cluster` the fits go to the Dask cluster instead.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from joblib import parallel_config
 from sklearn.model_selection import GridSearchCV, GroupKFold, ParameterGrid
 from tqdm.auto import tqdm
 
+from ..parallel import joblib_backend
 from .joint_svm import JointSVM
 
 #: The grid of docs/algorithms.md section 12.4. The early design proposed degree 1-5 and
@@ -33,14 +34,16 @@ DEFAULT_GRID = {
 
 
 class _CountingScorer:
-    """The estimator's own score (mean similarity S), ticking a progress bar."""
+    """The estimator's own score (mean similarity S), ticking a progress bar (None: none, for
+    fits on a cluster's workers, whose ticks could not reach it)."""
 
     def __init__(self, bar):
         self.bar = bar
 
     def __call__(self, estimator, X, Y):
         value = estimator.score(X, Y)
-        self.bar.update(1)
+        if self.bar is not None:
+            self.bar.update(1)
         return value
 
 
@@ -89,15 +92,15 @@ def select_model(
         disable=not progress,
         leave=False,
     ) as bar:
-        search = GridSearchCV(
-            base if base is not None else JointSVM(),
-            grid,
-            scoring=_CountingScorer(bar),
-            cv=GroupKFold(n_splits=folds),
-            n_jobs=n_jobs,
-            error_score=np.nan,
-        )
-        with parallel_config(backend="threading"):
+        with joblib_backend("threading") as remote:
+            search = GridSearchCV(
+                base if base is not None else JointSVM(),
+                grid,
+                scoring=_CountingScorer(None if remote else bar),
+                cv=GroupKFold(n_splits=folds),
+                n_jobs=-1 if remote else n_jobs,
+                error_score=np.nan,
+            )
             search.fit(X, Y, groups=groups)
         bar.update(bar.total - bar.n)  # failed fits are never scored: count them at the end
     return search
