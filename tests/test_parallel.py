@@ -141,3 +141,18 @@ def test_a_model_selection_grid_picks_the_same_on_the_cluster(cluster):
 
     here, there = _both(cluster, search)
     assert here == there
+
+
+def test_a_random_exploration_logs_the_same_rows_in_parallel_work_cells(cluster, monkeypatch):
+    import importlib
+
+    from affordpcl.robot import explore
+
+    monkeypatch.setattr(importlib.import_module("affordpcl.robot.explore"), "CHUNK", 2)
+
+    def log(**options):
+        return explore("objects", 4, seed=4, progress=False, **options).to_csv(index=False)
+
+    here, there = _both(cluster, log)  # one work cell here; two tasks of 2 there
+    assert here == there
+    assert log(n_jobs=2) == here

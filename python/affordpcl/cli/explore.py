@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ._common import add_common, print_table, write_json
+from ._learning import add_jobs
 
 _SUMMARY_EFFECTS = ("distance", "gripper_dist", "force")
 
@@ -41,7 +42,7 @@ def add_parser(verbs) -> None:
         default="random",
         help="motivational system (default random)",
     )
-    explore.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_jobs(explore)  # parallel work cells for the random strategy
     add_common(explore)
     explore.set_defaults(run=run)
 
@@ -66,6 +67,7 @@ def run(args) -> int:
         seed=args.seed,
         strategy=args.strategy,
         progress=not args.no_progress,
+        n_jobs=args.jobs,
     )
     write_log(df, args.out)
     table = summary(df)
