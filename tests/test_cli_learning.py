@@ -252,6 +252,8 @@ def test_metric_scale_test_objects_are_also_reported_apart(corpora, tmp_path, ca
                 str(train),
                 "--test-corpus",
                 str(mixed),
+                "--test-views",
+                "single",
                 "--runs",
                 "2",
                 "--views-per-object",

@@ -136,7 +136,7 @@ def load_corpora(specs, args) -> dict:
 
 
 def corpus_views(corpus, args, *, mode: str, unseen: str = "raise"):
-    """The views of one corpus with the command's view options ("sphere" or "scene" mode)."""
+    """The views of one corpus with the command's view options (a `corpus_views` mode)."""
     from ..corpus.views import ViewParams
     from ..corpus.views import corpus_views as render
 

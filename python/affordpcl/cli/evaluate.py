@@ -23,9 +23,9 @@ def add_parser(verbs) -> None:
         "evaluate",
         help="similarity tables and ROC/AUC on objects never trained on",
         description="Train on balanced draws from the training corpora (each separately and, with "
-        "several, merged), predict the test corpus's objects seen on a table through "
-        "the whole scene pipeline, and print paper 1's tables. Without --test-corpus: "
-        "leave-one-object-out on the training corpora. JointSVM hyper-parameters "
+        "several, merged), predict the test corpus's objects seen in kitchen scenes through "
+        "the default pipeline, as predict sees them, and print paper 1's tables. Without "
+        "--test-corpus: leave-one-object-out on the training corpora. JointSVM hyper-parameters "
         "default to the JointSVM's own defaults, those of the built-in model.",
     )
     evaluate.add_argument(
@@ -37,6 +37,15 @@ def add_parser(verbs) -> None:
         help="training corpora (directories or 'builtin'; default builtin)",
     )
     evaluate.add_argument("--test-corpus", metavar="DIR", help="test corpus directory")
+    evaluate.add_argument(
+        "--test-views",
+        choices=("kitchen", "single"),
+        default="kitchen",
+        help="how the test objects are seen: in kitchen scenes of several objects of the test "
+        "corpus through the default pipeline, as predict sees them (kitchen, default), or "
+        "alone on a table through the scene views' pipeline (single, the recorded tables "
+        "before 2026-12-18)",
+    )
     evaluate.add_argument(
         "--runs", type=int, default=20, help="balanced training draws (default %(default)s)"
     )
@@ -137,7 +146,12 @@ def run(args) -> int:
     test = (
         None
         if test_corpus is None
-        else corpus_views(test_corpus, args, mode="scene", unseen="skip")
+        else corpus_views(
+            test_corpus,
+            args,
+            mode="kitchen" if args.test_views == "kitchen" else "scene",
+            unseen="skip",
+        )
     )
     results = compare_training_sets(
         train,

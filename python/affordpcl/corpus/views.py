@@ -469,8 +469,14 @@ def _object_seed(seed: int, object_id: str) -> int:
     return int(np.random.SeedSequence([seed, *words.tolist()]).generate_state(1, np.uint64)[0])
 
 
-def _object_descriptors(obj, params: ViewParams, mode: str, seed: int, cache: ViewCache | None):
-    """(descriptors, skipped views) of one corpus object, from the cache when valid."""
+def _object_descriptors(
+    obj, params: ViewParams, mode: str, seed: int, cache: ViewCache | None, kitchen=None
+):
+    """(descriptors, skipped views, placed) of one corpus object, from the cache when valid;
+    `placed` is False for a kitchen-mode object that no kitchen scene could hold. `kitchen`:
+    (the corpus the kitchen scenes are drawn from, what identifies it in the cache key)."""
+    if mode == "kitchen" and not obj.metric_scale:  # a miniature among real-size objects
+        return np.zeros((0, params.descriptor_size), np.float32), params.n_views, False
     try:
         mesh = obj.load_mesh()
         vertices, faces = _mesh_arrays(mesh)
@@ -486,21 +492,32 @@ def _object_descriptors(obj, params: ViewParams, mode: str, seed: int, cache: Vi
             "id": obj.id,
             "category": obj.category,
             "affordances": np.asarray(obj.affordances).tolist(),
+            **({} if kitchen is None else {"kitchen": kitchen[1]}),
         },
         vertices,
         faces,
     )
     cached = None if cache is None else cache.load(key, params.descriptor_size)
     if cached is not None:
-        return cached
+        return (*cached, True)
     object_seed = _object_seed(seed, obj.id)
-    make = object_views if mode == "sphere" else scene_views
-    X, skipped = _descriptors(make(mesh, params=params, seed=object_seed), params, object_seed)
+    placed = True
+    if mode == "kitchen":
+        from ..evaluate.kitchen_views import kitchen_views
+
+        clouds, _, n_placed = kitchen_views(
+            kitchen[0], obj.id, _view_seeds(object_seed, params.n_views)
+        )
+        placed = n_placed > 0
+    else:
+        make = object_views if mode == "sphere" else scene_views
+        clouds = make(mesh, params=params, seed=object_seed)
+    X, skipped = _descriptors(clouds, params, object_seed)
     if len(X) == 0:
-        return X, skipped  # corpus_views decides: an error, or an unseen object
+        return X, skipped, placed  # corpus_views decides: an error, or an unseen object
     if cache is not None:
         cache.store(key, X, skipped)
-    return X, skipped
+    return X, skipped, True
 
 
 def corpus_views(
@@ -521,8 +538,11 @@ def corpus_views(
     corpus : iterable of objects with ``id``, ``category``, ``affordances``
         (0/1 vector over the 11 affordances) and ``load_mesh()``, e.g. a `Corpus`.
     params : ViewParams
-    mode : {"sphere", "scene"}, default "sphere"
-        `object_views` (training) or `scene_views` (test, through segmentation).
+    mode : {"sphere", "scene", "kitchen"}, default "sphere"
+        `object_views` (training), `scene_views` (test: the object alone on a table,
+        through the scene views' segmentation) or kitchen scenes of several objects of the
+        corpus through `segment_objects`' defaults, as `predict` sees them
+        (`evaluate.kitchen_views`; cached under a key of the whole corpus's content).
     seed : int, default 0
         Each object's views are seeded from (seed, object id), so results do
         not depend on `n_jobs` or on the order of the corpus.
@@ -562,16 +582,24 @@ def corpus_views(
     if len(set(ids)) != len(ids):
         raise ValueError("object ids must be unique")
     cache = None if cache_dir is False else ViewCache(cache_dir)
-    X, counts, skipped_per_object = _render_objects(
+    X, counts, skipped_per_object, placed = _render_objects(
         objects, params, mode, seed, cache, n_jobs, progress
     )
+    left_out = [obj.id for obj, held in zip(objects, placed) if not held]
+    if left_out:
+        warnings.warn(
+            f"{len(left_out)} objects fit no kitchen scene (too large for the table region, "
+            f"no stable pose, or not at metric scale), left out: {', '.join(left_out)}",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     unseen_objects = {
         obj.id: {
             "category": obj.category,
             "labels": np.asarray(obj.affordances, dtype=int).tolist(),
         }
-        for obj, count in zip(objects, counts)
-        if count == 0
+        for obj, count, held in zip(objects, counts, placed)
+        if count == 0 and held
     }
     if unseen_objects and unseen == "raise":
         raise ValueError(
@@ -607,6 +635,7 @@ def corpus_views(
             "descriptor_version": perception.DESCRIPTOR_VERSION,
             "skipped_views": skipped,
             "unseen": unseen_objects,
+            "left_out": left_out,
         },
     )
 
@@ -615,8 +644,8 @@ def _check_view_arguments(params, mode: str, unseen: str, n_jobs) -> None:
     """TypeError / ValueError for `corpus_views` arguments it cannot work with."""
     if not isinstance(params, ViewParams):
         raise TypeError(f"params must be a ViewParams, got {type(params).__name__}")
-    if mode not in ("sphere", "scene"):
-        raise ValueError(f"mode must be 'sphere' or 'scene', got {mode!r}")
+    if mode not in ("sphere", "scene", "kitchen"):
+        raise ValueError(f"mode must be 'sphere', 'scene' or 'kitchen', got {mode!r}")
     if unseen not in ("raise", "skip"):
         raise ValueError(f"unseen must be 'raise' or 'skip', got {unseen!r}")
     if isinstance(n_jobs, bool) or not isinstance(n_jobs, numbers.Integral) or n_jobs == 0:
@@ -625,16 +654,20 @@ def _check_view_arguments(params, mode: str, unseen: str, n_jobs) -> None:
 
 def _render_objects(objects, params, mode, seed, cache, n_jobs, progress) -> tuple:
     """(descriptors of every object's views in one array, views per object, skipped views per
-    object), rendered in parallel. Each object's block is copied into the array as it arrives,
-    the array allocated once for every view the objects can have: no view is held twice."""
+    object, whether each could be placed), rendered in parallel. Each object's block is
+    copied into the array as it arrives, the array allocated once for every view the objects
+    can have: no view is held twice."""
     from joblib import delayed
 
     from ..parallel import iter_tasks
 
-    jobs = (delayed(_object_descriptors)(obj, params, mode, seed, cache) for obj in objects)
+    kitchen = _kitchen_context(objects) if mode == "kitchen" else None
+    jobs = (
+        delayed(_object_descriptors)(obj, params, mode, seed, cache, kitchen) for obj in objects
+    )
     stack = _Stack(len(objects) * params.n_views, params.descriptor_size)
-    counts, skipped = [], []
-    for X, n in iter_tasks(
+    counts, skipped, placed = [], [], []
+    for X, n, held in iter_tasks(
         jobs,
         total=len(objects),
         n_jobs=n_jobs,
@@ -645,7 +678,21 @@ def _render_objects(objects, params, mode, seed, cache, n_jobs, progress) -> tup
         stack.append(X)
         counts.append(len(X))
         skipped.append(n)
-    return stack.array(), counts, skipped
+        placed.append(held)
+    return stack.array(), counts, skipped, placed
+
+
+def _kitchen_context(objects) -> tuple:
+    """(the objects, what identifies their kitchen scenes in a cache key): a kitchen view
+    depends on every object of the corpus (the others in its scene) and on the scene code."""
+    from ..affordance_model import corpus_fingerprint
+    from ..evaluate.kitchen_views import KITCHEN_OBJECTS, KITCHEN_VIEW_VERSION
+
+    return objects, {
+        "corpus": corpus_fingerprint(objects),
+        "objects": KITCHEN_OBJECTS,
+        "version": KITCHEN_VIEW_VERSION,
+    }
 
 
 class _Stack:
