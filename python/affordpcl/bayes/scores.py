@@ -20,13 +20,19 @@ centred scatter matrix). The local score is
 Design decisions
 ----------------
 * Columns are standardised first (zero mean, unit sd), because ``T = t I``
-  is not scale-invariant; the default prior mean ``nu`` is then 0, the
-  sample mean, as in bnlearn.
+  is not scale-invariant. The default prior mean ``nu`` is the sample mean
+  (0 after standardising), as in bnlearn; ``standardize=False`` scores the
+  data as given, which is bnlearn's ``bge`` (tests/test_bayes_reference.py).
+* Under x' = D x + c (D diagonal), with nu' = D nu + c and T' = D T D,
+  R' = D R D, so log p(D'_Y) = log p(D_Y) - N sum_{i in Y} log|d_i| and a
+  local score changes by -N log|d_X| (the log-Jacobian); ``prior_scale``
+  takes such a T.
 * ``R`` and the constant terms are computed once; a local score is two
   log-determinants of small sub-matrices (Cholesky), so a structure search
   with BGe costs far less than with pgmpy's GLM-based ``bic-g``.
-* Only the set of parents matters, so log p(D_Y) is cached on the sorted
-  subset: ordered parent tuples that pgmpy caches separately share it.
+* Only the set of parents matters: local scores are cached on
+  (node, frozenset of parents) (:class:`~affordpcl.bayes.local_scores.IndexedScore`)
+  and log p(D_Y) on the sorted subset.
 """
 
 from __future__ import annotations
@@ -34,11 +40,12 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from pgmpy.structure_score import BaseStructureScore
 from scipy.special import multigammaln
 
+from .local_scores import IndexedScore
 
-class BGe(BaseStructureScore):
+
+class BGe(IndexedScore):
     """Bayesian Gaussian equivalent score (normal-Wishart marginal likelihood).
 
     Parameters
@@ -50,11 +57,14 @@ class BGe(BaseStructureScore):
     alpha_w : float, optional
         Wishart degrees of freedom, > n + 1. Default n + 2 (bnlearn's).
     nu : array-like, optional
-        Prior mean of the *standardised* variables. Default: zeros (the
-        sample mean).
+        Prior mean (of the standardised variables when `standardize`).
+        Default: the sample mean.
     standardize : bool, default True
         Standardise the columns before scoring (recommended; see the module
         docstring).
+    prior_scale : array-like (n, n), optional
+        The prior scale matrix T (symmetric positive definite). Default
+        ``t I`` with ``t = alpha_mu (alpha_w - n - 1) / (alpha_mu + 1)``.
 
     Use an instance as ``scoring_method`` of pgmpy's ``HillClimbSearch`` or
     ``GES``.
@@ -74,9 +84,9 @@ class BGe(BaseStructureScore):
         alpha_w: float | None = None,
         nu=None,
         standardize: bool = True,
-        state_names=None,
+        prior_scale=None,
     ):
-        super().__init__(data, state_names=state_names)
+        super().__init__(data)
         x = self.data.to_numpy(dtype=np.float64)
         if not np.isfinite(x).all():
             raise ValueError("BGe: the data must be finite floats")
@@ -93,20 +103,25 @@ class BGe(BaseStructureScore):
         alpha_w = n_vars + 2.0 if alpha_w is None else float(alpha_w)
         if alpha_mu <= 0 or alpha_w <= n_vars + 1:
             raise ValueError(f"BGe: need alpha_mu > 0 and alpha_w > n + 1 = {n_vars + 1}")
-        nu = np.zeros(n_vars) if nu is None else np.asarray(nu, dtype=np.float64).reshape(n_vars)
+        mean = x.mean(axis=0)
+        nu = mean if nu is None else np.asarray(nu, dtype=np.float64).reshape(n_vars)
         self.alpha_mu, self.alpha_w, self.nu = float(alpha_mu), alpha_w, nu
         self.x_ = x
-        mean = x.mean(axis=0)
         centred = x - mean
         self.t_ = alpha_mu * (alpha_w - n_vars - 1) / (alpha_mu + 1)
+        if prior_scale is None:
+            self.T_ = self.t_ * np.eye(n_vars)
+        else:
+            self.T_ = np.asarray(prior_scale, dtype=np.float64)
+            if self.T_.shape != (n_vars, n_vars) or not np.allclose(self.T_, self.T_.T):
+                raise ValueError(f"BGe: prior_scale must be a symmetric {n_vars} x {n_vars} matrix")
         shift = (nu - mean)[:, None]
         self.R_ = (
-            self.t_ * np.eye(n_vars)
+            self.T_
             + centred.T @ centred
             + (n_rows * alpha_mu / (n_rows + alpha_mu)) * (shift @ shift.T)
         )
-        self.n_rows_, self.n_vars_ = n_rows, n_vars
-        self.index_ = {name: k for k, name in enumerate(self.variables)}
+        self.n_vars_ = n_vars
         self._cached_log_marginal = lru_cache(maxsize=None)(self._log_marginal)
 
     def log_marginal(self, columns) -> float:
@@ -120,8 +135,8 @@ class BGe(BaseStructureScore):
         n_rows, n_vars, a_mu, a_w = self.n_rows_, self.n_vars_, self.alpha_mu, self.alpha_w
         dof = a_w - n_vars + n_subset
         r_yy = self.R_[np.ix_(subset, subset)]
-        log_det_r = 2.0 * np.log(np.diag(np.linalg.cholesky(r_yy))).sum()
-        log_det_t = n_subset * np.log(self.t_)
+        log_det_r = _log_det(r_yy)
+        log_det_t = _log_det(self.T_[np.ix_(subset, subset)])
         return float(
             0.5 * n_subset * np.log(a_mu / (n_rows + a_mu))
             - 0.5 * n_rows * n_subset * np.log(np.pi)
@@ -131,5 +146,16 @@ class BGe(BaseStructureScore):
             - 0.5 * (n_rows + dof) * log_det_r
         )
 
-    def _local_score(self, variable, parents) -> float:
-        return self.log_marginal((*parents, variable)) - self.log_marginal(parents)
+    def _compute(self, child: int, parents: tuple) -> float:
+        return self._cached_log_marginal(tuple(sorted((*parents, child)))) - (
+            self._cached_log_marginal(parents)
+        )
+
+
+def _log_det(matrix: np.ndarray) -> float:
+    try:
+        return 2.0 * float(np.log(np.diag(np.linalg.cholesky(matrix))).sum())
+    except np.linalg.LinAlgError:
+        raise ValueError(
+            "BGe: a prior scale or posterior matrix is not positive definite"
+        ) from None

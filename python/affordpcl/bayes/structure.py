@@ -2,10 +2,13 @@
 
 Design decisions (pgmpy facts: docs/algorithms.md section 13.9)
 ---------------------------------------------------------------
-* Scores by name: ``bic`` / ``aic`` (discrete, pgmpy ``bic-d`` / ``aic-d``,
-  P2 eq. 6), ``bge`` (Gaussian, :class:`~affordpcl.bayes.scores.BGe`),
-  ``bic-g`` (Gaussian, pgmpy), ``bic-cg`` / ``aic-cg`` (mixed: conditional
-  Gaussian). The name is always passed explicitly to pgmpy.
+* Scores by name: ``bic`` / ``aic`` (discrete, P2 eq. 6), ``bge``
+  (Gaussian, :class:`~affordpcl.bayes.scores.BGe`), ``bic-g`` (Gaussian),
+  ``bic-cg`` / ``aic-cg`` (mixed: conditional linear Gaussian). All but BGe
+  are :class:`~affordpcl.bayes.local_scores.LikelihoodScore` (sufficient
+  statistics computed once; bnlearn's conventions), not pgmpy's scores, which
+  recompute every local score from the data frame and whose CG variant uses
+  unbiased covariances (see local_scores).
 * Mixed data are learned as conditional linear Gaussian networks: every
   continuous -> discrete edge is forbidden (pgmpy's CG scores would score
   them).
@@ -18,42 +21,47 @@ Design decisions (pgmpy facts: docs/algorithms.md section 13.9)
 * HC (pgmpy's, from the empty graph) is followed by seeded random restarts
   that keep the best-scoring graph: tiers alone leave the orientation inside
   a tier to a greedy search that can stall (measured in benchmarks/README.md).
-* HC takes the constraints as pgmpy ``ExpertKnowledge``; GES (a cross-check) takes no
+* HC is :func:`affordpcl.bayes.search.hill_climb`: pgmpy's moves, tabu list and
+  stopping rule, with cached local scores and incremental move scores (pgmpy's
+  took 41 s on alarm); ties go to a fixed move order, not to set order.
+  GES (pgmpy's; a cross-check) takes no
   constraints in pgmpy, so for GES forbidden parent sets get a score of
   -1e12 per forbidden parent (:class:`ConstrainedScore`), and a forbidden
   edge that GES's DAG extension still orients the wrong way (an undirected
   edge of its CPDAG) is reversed when that keeps the graph acyclic.
-* Columns are renamed to ``v000, v001, ...`` inside the search: pgmpy's
-  Gaussian scores build statsmodels formulas from column names, which fail on
-  names such as ``"obj size"``.
-* pgmpy breaks ties between equally scored moves through Python ``set``
-  order, which depends on ``PYTHONHASHSEED``; set it (the tests use 0) for
-  run-to-run identical graphs.
+* Columns are renamed to ``v000, v001, ...`` inside the search (pgmpy's
+  GES and scores need nothing of the names).
+* pgmpy's GES breaks ties between equally scored moves through Python ``set``
+  order, which depends on ``PYTHONHASHSEED``; set it for run-to-run identical
+  GES graphs. Hill climbing does not depend on it.
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
+from functools import partial
 
 import networkx as nx
 import numpy as np
 import pandas as pd
-from pgmpy.base import DAG
-from pgmpy.causal_discovery import GES, ExpertKnowledge, HillClimbSearch
-from pgmpy.structure_score import BaseStructureScore, get_scoring_method
+from pgmpy.causal_discovery import GES
+from pgmpy.structure_score import BaseStructureScore
 
 from .choices import METHODS, SCORE_NAMES
+from .local_scores import LikelihoodScore
 from .scores import BGe
+from .search import hill_climb
 from .table import CONTINUOUS, DISCRETE
 
-#: score name -> (pgmpy score name or our class, the data it accepts)
+#: score name -> (scorer class taking the data frame, the data it accepts)
 SCORES = {
-    "bic": ("bic-d", DISCRETE),
-    "aic": ("aic-d", DISCRETE),
+    "bic": (partial(LikelihoodScore, penalty="bic"), DISCRETE),
+    "aic": (partial(LikelihoodScore, penalty="aic"), DISCRETE),
     "bge": (BGe, CONTINUOUS),
-    "bic-g": ("bic-g", CONTINUOUS),
-    "bic-cg": ("bic-cg", "mixed"),
-    "aic-cg": ("aic-cg", "mixed"),
+    "bic-g": (partial(LikelihoodScore, penalty="bic"), CONTINUOUS),
+    "bic-cg": (partial(LikelihoodScore, penalty="bic"), "mixed"),
+    "aic-cg": (partial(LikelihoodScore, penalty="aic"), "mixed"),
 }
 if tuple(SCORES) != SCORE_NAMES:
     raise ImportError("bayes.choices.SCORE_NAMES and structure.SCORES name different scores")
@@ -204,13 +212,15 @@ class ConstrainedScore(BaseStructureScore):
         self.inner, self.forbidden = inner, frozenset(forbidden)
 
     def _local_score(self, variable, parents) -> float:
-        bad = sum((p, variable) in self.forbidden for p in parents)
-        return self.inner.local_score(variable, parents) + FORBIDDEN_PENALTY * bad
+        # the inner score sees only the allowed parents: a continuous parent of a discrete
+        # node is outside what the CLG scores define
+        allowed = tuple(p for p in parents if (p, variable) not in self.forbidden)
+        bad = len(parents) - len(allowed)
+        return self.inner.local_score(variable, allowed) + FORBIDDEN_PENALTY * bad
 
 
 def _score_object(score: str, data: pd.DataFrame) -> BaseStructureScore:
-    target = SCORES[score][0]
-    return target(data) if isinstance(target, type) else get_scoring_method(target, data)
+    return SCORES[score][0](data)
 
 
 def _check_kinds(score: str, kinds: dict) -> None:
@@ -253,9 +263,6 @@ def _repair(dag: nx.DiGraph, forbidden: set) -> nx.DiGraph:
     return dag
 
 
-# pgmpy's conditional-Gaussian log-likelihood takes log(0) = -inf for a discrete state that a
-# candidate parent set makes impossible: a legitimate "reject this move", not an error to print.
-@np.errstate(divide="ignore")
 def learn_structure(
     frame: pd.DataFrame,
     score: str = "bic",
@@ -267,6 +274,7 @@ def learn_structure(
     tabu_length: int = 100,
     max_indegree: int | None = None,
     epsilon: float = 1e-4,
+    progress=None,
 ) -> Structure:
     """Learn a DAG from a typed table (see :func:`~affordpcl.bayes.table.prepare`).
 
@@ -291,6 +299,9 @@ def learn_structure(
         Seed of the restarts' perturbations.
     tabu_length, max_indegree, epsilon
         Hill-climbing parameters (pgmpy's).
+    progress : callable, optional
+        Hill climbing only: called with one line of text after every climb
+        and about every 5 s within a long one.
 
     Returns
     -------
@@ -325,7 +336,15 @@ def learn_structure(
     safe_forbidden = {(safe[u], safe[v]) for u, v in all_forbidden}
     if method == "hc":
         dag = _hill_climb_with_restarts(
-            data, scorer, safe_forbidden, restarts, seed, tabu_length, max_indegree, epsilon
+            data,
+            scorer,
+            safe_forbidden,
+            restarts,
+            seed,
+            tabu_length,
+            max_indegree,
+            epsilon,
+            progress,
         )
     else:
         dag = _ges(data, scorer, safe_forbidden)
@@ -351,19 +370,42 @@ def _safe_names(columns) -> dict:
 
 
 def _hill_climb_with_restarts(
-    data, scorer, forbidden, restarts, seed, tabu_length, max_indegree, epsilon
+    data, scorer, forbidden, restarts, seed, tabu_length, max_indegree, epsilon, progress=None
 ) -> nx.DiGraph:
-    """pgmpy's hill climbing from the empty graph, then `restarts` seeded random restarts, each
-    from the best graph so far perturbed by one random legal move per variable; the best-scoring
-    graph is kept (it must beat the best by more than `epsilon`)."""
-    dag = _hill_climb(data, scorer, forbidden, None, tabu_length, max_indegree, epsilon)
+    """Hill climbing from the empty graph, then `restarts` seeded random restarts, each from the
+    best graph so far perturbed by one random legal move per variable; the best-scoring graph is
+    kept (it must beat the best by more than `epsilon`). The scorer's cache serves all climbs."""
+    started = time.monotonic()
+
+    def climb(start, label):
+        within = None
+        if progress is not None:
+            within = lambda it, n_edges, s: progress(  # noqa: E731
+                f"{label}: {it} moves, {n_edges} edges, {time.monotonic() - started:.0f} s"
+            )
+        return _hill_climb(
+            data, scorer, forbidden, start, tabu_length, max_indegree, epsilon, within
+        )
+
+    def report(label, dag, score):
+        if progress is not None:
+            progress(
+                f"{label} done: {dag.number_of_edges()} edges, score {score:.2f}, best "
+                f"{best:.2f}, {time.monotonic() - started:.1f} s"
+            )
+
+    dag = climb(None, f"climb 1/{restarts + 1}")
     best = _total(scorer, dag)
+    report(f"climb 1/{restarts + 1}", dag, best)
     rng = np.random.default_rng(seed)
-    for _ in range(restarts):
+    for k in range(restarts):
+        label = f"climb {k + 2}/{restarts + 1}"
         start = _perturb(dag, forbidden, rng, n_moves=len(data.columns))
-        candidate = _hill_climb(data, scorer, forbidden, start, tabu_length, max_indegree, epsilon)
-        if _total(scorer, candidate) > best + epsilon:
-            dag, best = candidate, _total(scorer, candidate)
+        candidate = climb(start, label)
+        score = _total(scorer, candidate)
+        if score > best + epsilon:
+            dag, best = candidate, score
+        report(label, candidate, score)
     return dag
 
 
@@ -383,24 +425,29 @@ def _total(scorer, dag: nx.DiGraph) -> float:
     )
 
 
-def _hill_climb(data, scorer, forbidden, start, tabu_length, max_indegree, epsilon) -> nx.DiGraph:
-    start_dag = None
-    if start is not None:
-        start_dag = DAG()
-        start_dag.add_nodes_from(data.columns)
-        start_dag.add_edges_from(start.edges())
-    search = HillClimbSearch(
-        scoring_method=scorer,
-        return_type="dag",
-        start_dag=start_dag,
-        expert_knowledge=ExpertKnowledge(forbidden_edges=forbidden or None),
+def _hill_climb(
+    data, scorer, forbidden, start, tabu_length, max_indegree, epsilon, progress=None
+) -> nx.DiGraph:
+    """One climb (:func:`~affordpcl.bayes.search.hill_climb`) on names rather than indices."""
+    columns = list(data.columns)
+    index = {name: k for k, name in enumerate(columns)}
+    blocked = np.zeros((len(columns), len(columns)), bool)
+    for u, v in forbidden:
+        blocked[index[u], index[v]] = True
+    start_edges = [] if start is None else [(index[u], index[v]) for u, v in start.edges()]
+    edges = hill_climb(
+        scorer,
+        len(columns),
+        blocked,
+        start=start_edges,
         tabu_length=tabu_length,
         max_indegree=max_indegree,
         epsilon=epsilon,
-        show_progress=False,
+        progress=progress,
     )
-    dag = nx.DiGraph(search.fit(data).causal_graph_.edges())
-    dag.add_nodes_from(data.columns)
+    dag = nx.DiGraph()
+    dag.add_nodes_from(columns)
+    dag.add_edges_from(sorted((columns[u], columns[v]) for u, v in edges))
     return dag
 
 
