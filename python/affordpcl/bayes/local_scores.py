@@ -85,6 +85,15 @@ def _penalty_weight(penalty: str, n_rows: int) -> float:
     return {"loglik": 0.0, "bic": 0.5 * np.log(n_rows), "aic": 1.0}[penalty]
 
 
+def _is_discrete(dtype) -> bool:
+    """Categorical, boolean or text columns are discrete; numbers continuous."""
+    return (
+        isinstance(dtype, pd.CategoricalDtype)
+        or pd.api.types.is_bool_dtype(dtype)
+        or not pd.api.types.is_numeric_dtype(dtype)
+    )
+
+
 def _observed_codes(column: pd.Series) -> tuple:
     """(codes 0..r-1 over the states that occur, r)."""
     states, codes = np.unique(np.asarray(column.astype(str)), return_inverse=True)
@@ -103,7 +112,7 @@ class LikelihoodScore(IndexedScore):
     Parameters
     ----------
     data : pandas.DataFrame
-        Categorical columns are discrete, the others continuous (finite floats).
+        Categorical, boolean and text columns are discrete, numeric ones continuous (finite).
     penalty : {"loglik", "bic", "aic"}
     """
 
@@ -114,7 +123,7 @@ class LikelihoodScore(IndexedScore):
         self.discrete_ = {}  # column index -> (codes, number of observed states)
         continuous = []
         for k, name in enumerate(self.columns_):
-            if isinstance(data[name].dtype, pd.CategoricalDtype):
+            if _is_discrete(data[name].dtype):
                 self.discrete_[k] = _observed_codes(data[name])
             else:
                 continuous.append(k)
