@@ -72,6 +72,11 @@ class IndexedScore(BaseStructureScore):
             value = self._cache[key] = float(self._compute(child, tuple(sorted(parents))))
         return value
 
+    def scores_with_one_more(self, child: int, parents: frozenset, candidates) -> np.ndarray:
+        """``score_of(child, parents | {x})`` for every x in `candidates` (a search's additions;
+        subclasses may compute them at once)."""
+        return np.array([self.score_of(child, parents | {x}) for x in candidates], float)
+
     def _local_score(self, variable, parents) -> float:
         return self.score_of(self.index_[variable], frozenset(self.index_[p] for p in parents))
 
@@ -139,6 +144,44 @@ class LikelihoodScore(IndexedScore):
             self.sd_[self.sd_ == 0] = 1.0
             self.z_ = (x - self.mean_) / self.sd_
             self.cross_ = self.z_.T @ self.z_
+
+    def scores_with_one_more(self, child: int, parents: frozenset, candidates) -> np.ndarray:
+        """As the base class, at once for a continuous child whose parents and candidates are
+        continuous: with partial cross-products given the parents P,
+        ``RSS(Y | P + x) = S_YY.P - S_xY.P^2 / S_xx.P`` (one solve instead of one per x).
+        Values already cached are kept, so a parent set always has one score."""
+        fast = (
+            child not in self.discrete_
+            and not any(p in self.discrete_ for p in parents)
+            and not any(x in self.discrete_ for x in candidates)
+        )
+        if not fast or not len(candidates):
+            return super().scores_with_one_more(child, parents, candidates)
+        y, xs = self.position_[child], [self.position_[x] for x in candidates]
+        ps = [self.position_[p] for p in sorted(parents)]
+        c = self.cross_
+        s_xy, s_xx, s_yy = c[xs, y], c[xs, xs], c[y, y]
+        if ps:
+            c_pp = c[np.ix_(ps, ps)]
+            c_px, c_py = c[np.ix_(ps, xs)], c[ps, y]
+            a_x, a_y = _solve(c_pp, c_px), _solve(c_pp, c_py)
+            s_xy = s_xy - c_px.T @ a_y
+            s_xx = s_xx - np.einsum("pi,pi->i", c_px, a_x)
+            s_yy = s_yy - c_py @ a_y
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rss = np.where(s_xx > 1e-12 * self.n_rows_, s_yy - s_xy**2 / s_xx, s_yy)
+        rss = np.maximum(rss, SD_FLOOR**2 * self.n_rows_)
+        n_coef = len(ps) + 2
+        values = (
+            self._gaussian_loglik(rss, self.n_rows_)
+            - self.n_rows_ * np.log(self.sd_[y])
+            - self.weight_ * (n_coef + 1)
+        )
+        out = np.empty(len(candidates))
+        for k, x in enumerate(candidates):
+            key = (child, parents | {x})
+            out[k] = self._cache.setdefault(key, float(values[k]))
+        return out
 
     # --- discrete child -----------------------------------------------------------------
     def _configurations(self, parents) -> tuple:

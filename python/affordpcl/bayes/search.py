@@ -81,14 +81,12 @@ class _Climb:
         parents = self.parents(y)
         base = self.scorer.score_of(y, parents)
         column = np.full(self.n, -np.inf)
-        can_add = len(parents) + 1 <= self.max_indegree
-        for x in range(self.n):
-            if x == y:
-                continue
-            if x in parents:
-                column[x] = self.scorer.score_of(y, parents - {x}) - base
-            elif can_add and not self.forbidden[x, y]:
-                column[x] = self.scorer.score_of(y, parents | {x}) - base
+        for x in parents:
+            column[x] = self.scorer.score_of(y, parents - {x}) - base
+        if len(parents) + 1 <= self.max_indegree:
+            candidates = [x for x in range(self.n) if x != y and x not in parents]
+            candidates = [x for x in candidates if not self.forbidden[x, y]]
+            column[candidates] = self.scorer.scores_with_one_more(y, parents, candidates) - base
         column[np.isnan(column)] = -np.inf  # -inf - -inf: neither state is possible
         self.gain[:, y] = column
 
@@ -98,8 +96,11 @@ class _Climb:
         add_ok = ~a & ~a.T & ~reach.T & ~self.forbidden & ~tabu[ADD]
         np.fill_diagonal(add_ok, False)
         remove_ok = a & ~tabu[REMOVE]
-        # reversing x -> y closes a cycle iff another child of x reaches y
-        other_path = (a.astype(np.float32) @ reach.astype(np.float32)) > 0
+        # reversing x -> y closes a cycle iff another child of x reaches y (reach[y, y] is
+        # False, so y's own row adds nothing); a loop over parents, no BLAS matrix product
+        other_path = np.zeros((n, n), bool)
+        for x in np.flatnonzero(a.any(axis=1)):
+            other_path[x] = reach[a[x]].any(axis=0)
         flip_ok = (
             a
             & ~other_path
