@@ -1,7 +1,9 @@
-"""Structure learning gives the same graph in separate processes when PYTHONHASHSEED is fixed.
+"""Hill climbing gives the same graph in separate processes, whatever PYTHONHASHSEED is.
 
-pgmpy breaks ties between equally scored moves through Python set order
-(docs/algorithms.md section 13.9 item 3); the data are the known discrete network's samples.
+pgmpy's search broke ties between equally scored moves through Python set order
+(docs/algorithms.md section 13.9 item 3), so its graphs changed with the hash seed; ours
+breaks them in a fixed order (affordpcl.bayes.search). The data are the known discrete
+network's samples, without tiers, where ties are many.
 """
 
 import json
@@ -44,6 +46,6 @@ def _learn_in_subprocess(hash_seed: str):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def test_learning_is_deterministic_across_processes_with_a_fixed_hash_seed():
-    first, second = _learn_in_subprocess("0"), _learn_in_subprocess("0")
+def test_learning_does_not_depend_on_the_hash_seed():
+    first, second = _learn_in_subprocess("0"), _learn_in_subprocess("1")
     assert first == second and len(first) > 5

@@ -45,13 +45,13 @@ def test_discrete_hill_climbing_with_tiers_recovers_the_network(discrete):
 
 def test_random_restarts_escape_a_local_optimum():
     # AIC without tiers on the network drawn with seed 3, N = 5000, data seed 3: one greedy
-    # climb stops at SHD 9 (score -28565.5); the seeded restarts reach SHD 4 (-28525.0).
+    # climb stops at SHD 9 (score -28565.5); the seeded restarts reach SHD 3 (-28525.0).
     # (The case this test used before, BIC with tiers at N = 10k, is solved by one climb since
     # ties between equally scored moves go to a fixed order; benchmarks/README.md.)
     frame = discrete_sample(5000, seed=3, network_seed=3)
     greedy = learn_structure(frame, score="aic", restarts=0)
     restarted = learn_structure(frame, score="aic", restarts=10, seed=0)
-    assert shd(DISCRETE_EDGES, greedy.edges) == 9 and shd(DISCRETE_EDGES, restarted.edges) == 4
+    assert shd(DISCRETE_EDGES, greedy.edges) == 9 and shd(DISCRETE_EDGES, restarted.edges) == 3
     assert restarted.score > greedy.score + 30
 
 

@@ -146,10 +146,60 @@ class BGe(IndexedScore):
             - 0.5 * (n_rows + dof) * log_det_r
         )
 
+    def _constant(self, n_subset: int) -> float:
+        """The terms of log p(D_Y) that depend on |Y| only."""
+        n_rows, a_mu = self.n_rows_, self.alpha_mu
+        dof = self.alpha_w - self.n_vars_ + n_subset
+        return float(
+            0.5 * n_subset * np.log(a_mu / (n_rows + a_mu))
+            - 0.5 * n_rows * n_subset * np.log(np.pi)
+            + multigammaln(0.5 * (n_rows + dof), n_subset)
+            - multigammaln(0.5 * dof, n_subset)
+        )
+
+    def _log_marginal_plus_each(self, subset: list, extra: list) -> np.ndarray:
+        """log p(D_{subset + x}) for every x in `extra`, by Schur complements of R and T."""
+        dof = self.alpha_w - self.n_vars_ + len(subset) + 1
+        log_dets = [_log_det_plus_each(m, subset, extra) for m in (self.R_, self.T_)]
+        return (
+            self._constant(len(subset) + 1)
+            + 0.5 * dof * log_dets[1]
+            - 0.5 * (self.n_rows_ + dof) * log_dets[0]
+        )
+
+    def scores_with_one_more(self, child: int, parents: frozenset, candidates) -> np.ndarray:
+        """``score_of(child, parents | {x})`` for every candidate x at once (two Schur
+        complements per x instead of two Cholesky factorisations); cached values are kept."""
+        if not len(candidates):
+            return np.empty(0)
+        base = sorted(parents)
+        values = self._log_marginal_plus_each(
+            sorted([*base, child]), list(candidates)
+        ) - self._log_marginal_plus_each(base, list(candidates))
+        return np.array(
+            [
+                self._cache.setdefault((child, parents | {x}), float(v))
+                for x, v in zip(candidates, values)
+            ]
+        )
+
     def _compute(self, child: int, parents: tuple) -> float:
         return self._cached_log_marginal(tuple(sorted((*parents, child)))) - (
             self._cached_log_marginal(parents)
         )
+
+
+def _log_det_plus_each(matrix: np.ndarray, subset: list, extra: list) -> np.ndarray:
+    """log det matrix[S + x, S + x] for every x in `extra` (S = `subset`, x not in S)."""
+    schur = matrix[extra, extra].copy()
+    base = 0.0
+    if subset:
+        m_ss, m_sx = matrix[np.ix_(subset, subset)], matrix[np.ix_(subset, extra)]
+        schur -= np.einsum("si,si->i", m_sx, np.linalg.solve(m_ss, m_sx))
+        base = _log_det(m_ss)
+    if np.any(schur <= 0):
+        raise ValueError("BGe: a prior scale or posterior matrix is not positive definite")
+    return base + np.log(schur)
 
 
 def _log_det(matrix: np.ndarray) -> float:

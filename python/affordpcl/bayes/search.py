@@ -13,10 +13,11 @@ The moves, their legality, the tabu list and the stopping rule are pgmpy's ``Hil
   runs a graph search per candidate instead (``all_simple_paths`` per reversal, exponential
   on dense graphs).
 * Ties (moves whose gains agree to 1e-9 relative, such as X -> Y and Y -> X from an empty
-  graph under a score-equivalent score) go to the first move in a fixed order (additions,
-  removals, reversals; then by column index of X, then Y), so the result does not depend on
-  ``PYTHONHASHSEED`` or on rounding noise in the scores; pgmpy breaks them through Python
-  set order.
+  graph under a score-equivalent score) go to the first move in a seeded random order, so
+  the result does not depend on ``PYTHONHASHSEED`` or on rounding noise in the scores (pgmpy
+  breaks them through Python set order). The order is random rather than by column index:
+  on alarm, "the earlier column is the parent" oriented edges systematically and one climb
+  ended 450 (BIC) below pgmpy's.
 """
 
 from __future__ import annotations
@@ -90,7 +91,7 @@ class _Climb:
         column[np.isnan(column)] = -np.inf  # -inf - -inf: neither state is possible
         self.gain[:, y] = column
 
-    def best_move(self, tabu):
+    def best_move(self, tabu, priority):
         a, reach, n = self.adjacency, self.reach, self.n
         indegree_ok = a.sum(axis=0) + 1 <= self.max_indegree
         add_ok = ~a & ~a.T & ~reach.T & ~self.forbidden & ~tabu[ADD]
@@ -119,7 +120,8 @@ class _Climb:
         if not np.isfinite(best):
             return None, best
         ties = np.flatnonzero(gains.ravel() >= best - TIE * max(1.0, abs(best)))
-        kind, x, y = np.unravel_index(ties[0], gains.shape)
+        chosen = ties[np.argmax(priority[ties])]
+        kind, x, y = np.unravel_index(chosen, gains.shape)
         return (int(kind), int(x), int(y)), float(gains[kind, x, y])
 
     def apply(self, kind, x, y) -> None:
@@ -152,6 +154,7 @@ def hill_climb(
     epsilon: float = 1e-4,
     max_iter: int = 1_000_000,
     progress=None,
+    tie_seed=None,
 ) -> set:
     """Greedy tabu hill climbing from `start`; the edges (parent, child) as column indices.
 
@@ -167,18 +170,25 @@ def hill_climb(
         The start DAG's edges (none forbidden).
     progress : callable, optional
         ``progress(iterations, n_edges, seconds)`` about every 5 s of a long climb.
+    tie_seed : int or sequence of int, optional
+        Seeds a random order in which tied moves are preferred; None (default): additions,
+        removals, reversals, each by column index of x, then y.
     """
     forbidden = np.asarray(forbidden, bool)
     if forbidden.shape != (n, n):
         raise ValueError(f"forbidden must be {n} x {n}, not {forbidden.shape}")
     climb = _Climb(scorer, n, forbidden, start, max_indegree)
     tabu_list = deque(maxlen=tabu_length)
+    if tie_seed is None:  # the fixed order: additions, removals, reversals; x, then y
+        priority = -np.arange(3 * n * n)
+    else:
+        priority = np.random.default_rng(tie_seed).permutation(3 * n * n)
     started = last_report = time.monotonic()
     for iteration in range(int(max_iter)):
         tabu = np.zeros((3, n, n), bool)
         for kind, x, y in tabu_list:
             tabu[kind, x, y] = True
-        move, gain = climb.best_move(tabu)
+        move, gain = climb.best_move(tabu, priority)
         if move is None or gain < epsilon:
             break
         kind, x, y = move

@@ -66,6 +66,9 @@ SCORES = {
 if tuple(SCORES) != SCORE_NAMES:
     raise ImportError("bayes.choices.SCORE_NAMES and structure.SCORES name different scores")
 FORBIDDEN_PENALTY = -1e12
+#: of the hill-climbing restarts, how many start from the empty graph (the others from the
+#: best graph so far, perturbed)
+EMPTY_STARTS = 2
 
 #: column-name conventions of interaction logs, for the default tiers
 ACTION_PREFIX = "action"
@@ -296,7 +299,8 @@ def learn_structure(
         result is kept. Greedy HC stalls in local optima
         (docs/algorithms.md section 13.9 item 5).
     seed : int, default 0
-        Seed of the restarts' perturbations.
+        Seed of the restarts' perturbations and of the order in which each climb
+        prefers equally scored moves.
     tabu_length, max_indegree, epsilon
         Hill-climbing parameters (pgmpy's).
     progress : callable, optional
@@ -372,19 +376,24 @@ def _safe_names(columns) -> dict:
 def _hill_climb_with_restarts(
     data, scorer, forbidden, restarts, seed, tabu_length, max_indegree, epsilon, progress=None
 ) -> nx.DiGraph:
-    """Hill climbing from the empty graph, then `restarts` seeded random restarts, each from the
-    best graph so far perturbed by one random legal move per variable; the best-scoring graph is
-    kept (it must beat the best by more than `epsilon`). The scorer's cache serves all climbs."""
+    """Hill climbing from the empty graph, then `restarts` seeded random restarts: the first
+    :data:`EMPTY_STARTS` from the empty graph with tied moves preferred in a seeded random order,
+    the others from the best graph so far perturbed by one random legal move per variable; the
+    best-scoring graph is kept (it must beat the best by more than `epsilon`). The scorer's
+    cache serves all climbs."""
     started = time.monotonic()
 
-    def climb(start, label):
+    def climb(start, label, k):
         within = None
         if progress is not None:
             within = lambda it, n_edges, s: progress(  # noqa: E731
                 f"{label}: {it} moves, {n_edges} edges, {time.monotonic() - started:.0f} s"
             )
+        # the first climb prefers tied moves in column order, each restart in its own seeded
+        # random order (search.py)
+        tie_seed = None if k == 0 else (seed, k)
         return _hill_climb(
-            data, scorer, forbidden, start, tabu_length, max_indegree, epsilon, within
+            data, scorer, forbidden, start, tabu_length, max_indegree, epsilon, within, tie_seed
         )
 
     def report(label, dag, score):
@@ -394,14 +403,18 @@ def _hill_climb_with_restarts(
                 f"{best:.2f}, {time.monotonic() - started:.1f} s"
             )
 
-    dag = climb(None, f"climb 1/{restarts + 1}")
+    dag = climb(None, f"climb 1/{restarts + 1}", 0)
     best = _total(scorer, dag)
     report(f"climb 1/{restarts + 1}", dag, best)
     rng = np.random.default_rng(seed)
     for k in range(restarts):
         label = f"climb {k + 2}/{restarts + 1}"
-        start = _perturb(dag, forbidden, rng, n_moves=len(data.columns))
-        candidate = climb(start, label)
+        # the first EMPTY_STARTS restarts climb from the empty graph again, preferring tied
+        # moves in another order (on alarm that order decides more than any perturbation)
+        start = (
+            None if k < EMPTY_STARTS else _perturb(dag, forbidden, rng, n_moves=len(data.columns))
+        )
+        candidate = climb(start, label, k + 1)
         score = _total(scorer, candidate)
         if score > best + epsilon:
             dag, best = candidate, score
@@ -426,7 +439,7 @@ def _total(scorer, dag: nx.DiGraph) -> float:
 
 
 def _hill_climb(
-    data, scorer, forbidden, start, tabu_length, max_indegree, epsilon, progress=None
+    data, scorer, forbidden, start, tabu_length, max_indegree, epsilon, progress=None, tie_seed=None
 ) -> nx.DiGraph:
     """One climb (:func:`~affordpcl.bayes.search.hill_climb`) on names rather than indices."""
     columns = list(data.columns)
@@ -444,6 +457,7 @@ def _hill_climb(
         max_indegree=max_indegree,
         epsilon=epsilon,
         progress=progress,
+        tie_seed=tie_seed,
     )
     dag = nx.DiGraph()
     dag.add_nodes_from(columns)
