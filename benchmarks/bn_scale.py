@@ -3,8 +3,8 @@
 * alarm (37 discrete variables, 46 edges; pgmpy's copy of bnlearn's network), rows sampled by
   pgmpy (seed 0): pgmpy's ``HillClimbSearch`` (BIC, its defaults: one climb, tabu list 100)
   against ``learn_structure(score="bic")`` (our hill climbing with 10 seeded restarts, the
-  default), both timed in this run; medians of `--repeats` runs, their ratio, and SHD / edge F1
-  against the true DAG.
+  default; seeds 0..repeats-1) and one climb of ours, all timed in this run; medians of
+  `--repeats` runs, their ratios, and SHD / edge F1 against the true DAG.
 * wide: a random linear Gaussian DAG on `--columns` variables (each node up to 3 parents among
   earlier ones, coefficients +-U(0.5, 1.2), unit noise, every column rescaled to sd 1; seeded),
   `--rows` rows, learned with bic-cg (no tiers, as ``learn-bn --score bic-cg --tiers none``),
@@ -94,8 +94,16 @@ def main() -> None:
 
     frame, truth = alarm(args.rows_alarm)
     print(f"alarm: {frame.shape[0]} rows, {frame.shape[1]} variables, {len(truth)} true edges")
-    ours = timed(lambda: learn_structure(frame, score="bic").edges, args.repeats)
-    report("affordpcl learn_structure bic (10 restarts)", *ours[:2], truth, ours[2])
+    # the restarts' seed changes the result: one run per seed, the median time over the seeds
+    times = []
+    for seed in range(args.repeats):
+        median, _, edges = timed(
+            lambda s=seed: learn_structure(frame, score="bic", seed=s).edges, 1
+        )
+        times.append(median)
+        report(f"affordpcl bic, 10 restarts, seed {seed}", median, [median], truth, edges)
+    ours = (statistics.median(times), times)
+    print(f"{'affordpcl bic, 10 restarts: median':>44}  {ours[0]:7.2f} s")
     one = timed(lambda: learn_structure(frame, score="bic", restarts=0).edges, args.repeats)
     report("affordpcl, one climb", *one[:2], truth, one[2])
     if not args.skip_pgmpy:

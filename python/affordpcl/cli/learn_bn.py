@@ -162,6 +162,24 @@ def _select_columns(frame, args) -> list:
     return [c for c in kept if c not in incomplete]
 
 
+#: seconds of structure search after which its progress is shown (on stderr)
+PROGRESS_AFTER = 2.0
+
+
+def _progress_after(seconds: float):
+    """A progress callback that prints to stderr once the search has run `seconds`: short
+    searches stay quiet, long ones (hundreds of columns) say what they are doing."""
+    import time
+
+    started = time.monotonic()
+
+    def report(line: str) -> None:
+        if time.monotonic() - started >= seconds:
+            print(f"learn-bn: {line}", file=sys.stderr, flush=True)
+
+    return report
+
+
 def run(args) -> int:
     from ..bayes import composite
     from ..bayes.clg import HybridNetwork
@@ -199,6 +217,7 @@ def run(args) -> int:
         forbidden=forbidden,
         restarts=args.restarts,
         seed=args.seed,
+        progress=_progress_after(PROGRESS_AFTER),
     )
     network = HybridNetwork.from_structure(structure).fit(frame)
 
