@@ -257,3 +257,23 @@ def test_hill_climbing_with_bnlearns_bge_learns_what_bnlearn_learns(frames):
     edges = hill_climb(scorer, frame.shape[1], forbidden, tabu_length=0)
     named = {(frame.columns[u], frame.columns[v]) for u, v in edges}
     assert named == _learned_by_bnlearn()["gaussian_test_bge"]
+
+
+def test_with_pgmpys_tabu_list_the_climb_ends_where_pgmpys_does(frames):
+    # pgmpy's tabu list (default 100) keeps the early C -> F that bnlearn's climb removes; ours
+    # keeps it too. x -> y and y -> x tie exactly here, so the two DAGs may orient an edge
+    # differently: same score and same equivalence class.
+    from pgmpy.causal_discovery import HillClimbSearch
+
+    from affordpcl.bayes.structure import cpdag_edges
+
+    frame = frames["gaussian_test"]
+    ours = learn_structure(frame, score="bic-g", restarts=0)
+    scorer = LikelihoodScore(frame, "bic")
+    search = HillClimbSearch(scoring_method=scorer, return_type="dag", show_progress=False)
+    theirs = sorted(search.fit(frame).causal_graph_.edges())
+    total = sum(scorer.local_score(c, tuple(p for p, q in theirs if q == c)) for c in frame)
+    assert ("C", "F") in ours.edges and ("C", "F") in theirs
+    assert ours.score == pytest.approx(total, rel=1e-12)
+    nodes = list(frame.columns)
+    assert cpdag_edges(ours.edges, nodes) == cpdag_edges(theirs, nodes)

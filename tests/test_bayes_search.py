@@ -149,3 +149,21 @@ def test_reachability_is_the_transitive_closure():
     reach = reachability(adjacency)
     for i in range(12):
         assert set(np.flatnonzero(reach[i])) == nx.descendants(graph, i)
+
+
+def test_gains_and_reachability_after_moves_equal_a_fresh_computation():
+    # the incremental updates (one or two gain columns per move, the closure after an addition)
+    # against recomputing everything from the adjacency, over additions, reversals and removals
+    from affordpcl.bayes.search import ADD, FLIP, REMOVE, _Climb
+
+    frame = gaussian_sample(1000, seed=5)
+    n = frame.shape[1]
+    scorer, free = BGe(frame), np.zeros((n, n), bool)
+    climb = _Climb(scorer, n, free, [], None)
+    moves = [(ADD, 0, 4), (ADD, 4, 6), (ADD, 3, 4), (FLIP, 4, 6), (ADD, 6, 7), (FLIP, 0, 4)]
+    moves += [(ADD, 1, 5), (REMOVE, 3, 4), (FLIP, 1, 5), (ADD, 5, 0)]
+    for kind, x, y in moves:
+        climb.apply(kind, x, y)
+        fresh = _Climb(scorer, n, free, list(zip(*np.nonzero(climb.adjacency))), None)
+        assert np.array_equal(climb.reach, fresh.reach), (kind, x, y)
+        assert np.array_equal(climb.gain, fresh.gain), (kind, x, y)
