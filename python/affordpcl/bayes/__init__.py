@@ -2,8 +2,10 @@
 
 * :mod:`.table` reads tidy tables and types their columns (discrete /
   continuous); :mod:`.discretize` bins continuous columns by documented rules;
-* :mod:`.scores` adds the BGe score pgmpy lacks; :mod:`.structure` learns DAGs
-  (hill climbing with tiers, GES as a cross-check; discrete, Gaussian and CLG);
+* :mod:`.scores` adds the BGe score pgmpy lacks and :mod:`.local_scores` the
+  likelihood scores (BIC/AIC, discrete, Gaussian, CLG) from sufficient
+  statistics; :mod:`.search` is the incremental hill climbing; :mod:`.structure`
+  learns DAGs (hill climbing with tiers, GES as a cross-check);
 * :mod:`.clg` fits conditional linear Gaussian parameters and answers exact
   queries; :mod:`.queries` phrases P2's affordance queries;
 * :mod:`.composite` reproduces P2's composite-object experiments and
