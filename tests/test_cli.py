@@ -122,3 +122,24 @@ def test_demo_replaces_the_missing_bowl_and_the_robot_uses_it(cli_builtin, tmp_p
     assert [c["similarity"] for c in replacement["candidates"]] == sorted(
         (c["similarity"] for c in replacement["candidates"]), reverse=True
     )
+    # Every segment is one kitchen object (IoU >= 0.5), one to one: four segments for the
+    # pitcher, the toy and the two cans; the fork lying flat is not segmented
+    # (test_kitchen.py::test_every_object_of_the_demo_kitchen_is_segmented).
+    candidates = replacement["candidates"]
+    assert len(candidates) == len(payload["truth"]) == 4
+    assert sorted(payload["truth"].values()) == ["can", "can", "pitcher", "toy"]
+    # The ranking: the pitcher first and alone accepted, on the need drop_into, with the
+    # confidence the model gives it (measured 0.955; S over the one need is that confidence).
+    assert replacement["needs"] == ["drop_into"]
+    first, others = candidates[0], candidates[1:]
+    assert first["object"] == chosen and payload["truth"][str(chosen)] == "pitcher"
+    assert first["accept"] and first["missing"] == []
+    assert first["confidence"]["drop_into"] == pytest.approx(0.955, abs=0.03)
+    assert first["similarity"] == pytest.approx(first["confidence"]["drop_into"], abs=1e-12)
+    assert replacement["confidence"] == pytest.approx(first["similarity"], abs=1e-12)
+    for other in others:
+        assert not other["accept"] and other["missing"] == ["drop_into"]
+        assert other["confidence"]["drop_into"] < replacement["threshold"]
+        assert other["similarity"] <= 0.0 and other["reason"] == "does not afford drop_into"
+        # Presence ranks the same way: every other object is far less of a container.
+        assert other["presence"]["drop_into"] < 0.5 * first["presence"]["drop_into"]

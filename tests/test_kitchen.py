@@ -274,3 +274,37 @@ def test_a_spoon_stirs_in_the_pot(corpus):
 def test_a_knife_is_nothing_to_stir_in(corpus):
     result = _stir(corpus, 0, "knife")
     assert result.grasped and not result.success and result.reach == 0.0
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the demo kitchen's fork (805 pixels, lying flat) gets no segment at all: not "
+    "rejected, its points go with the table plane",
+)
+def test_every_object_of_the_demo_kitchen_is_segmented():
+    """The demo's scene (kitchen_job at seed 0): each of the five objects is one segment
+    with IoU >= 0.9. Measured: pitcher 0.985, toy 0.923, cans 0.971 and 0.973, fork none."""
+    from affordpcl.evaluate import match_objects
+    from affordpcl.kitchen_job import (
+        MISSING_KIND,
+        SCENE_CORPUS_SEED,
+        SCENE_OBJECTS_PER_FAMILY,
+        _container_kind,
+    )
+    from affordpcl.perception import segment_objects
+
+    corpus = builtin_corpus(seed=SCENE_CORPUS_SEED, objects_per_family=SCENE_OBJECTS_PER_FAMILY)
+    layout = kitchen_layout(
+        corpus, n_objects=5, seed=0, exclude_kinds=(MISSING_KIND,), require=(_container_kind(0),)
+    )
+    with KitchenScene(layout) as kitchen:
+        frame = kitchen.render(rng=np.random.default_rng(0))
+        objects = dict(kitchen.kitchen)
+    labels = frame.labels().reshape(-1)
+    truth = np.where(np.isin(labels, list(objects)), labels, -1)
+    segmentation = segment_objects(frame.points, frame.colors, describe=False)
+    matches = match_objects(truth, segmentation.labels(truth.size))
+    ious = {objects[m.truth_id].category: round(m.iou, 3) for m in matches}
+    assert len({m.predicted_id for m in matches} - {-1}) == len(matches) == 5, ious
+    assert min(m.iou for m in matches) >= 0.9, ious
+    assert len(segmentation.objects) == 5

@@ -52,7 +52,7 @@ def test_the_mug_stands_in_for_the_missing_bowl(builtin, demo_scene):
     container = plan.stand_in("container")
     assert plan.result.bindings["container"] == container.name == f"object_{container.segment}"
     assert container.segment == plan.replacement.chosen
-    assert _iou(container.indices, masks["mug"]) >= 0.5
+    assert _iou(container.indices, masks["mug"]) >= 0.95  # measured 0.979
     assert container.affordances == ("drop_into",) and container.kind == "bowl"
     assert container.centroid.shape == container.extent.shape == (3,)
     assert np.allclose(

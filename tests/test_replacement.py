@@ -35,12 +35,22 @@ def test_the_mug_replaces_the_missing_bowl(builtin, demo_scene):
     assert result.kind == "bowl"
     assert set(result.needs) >= {"pour_into", "drop_into"}
     assert _object_named(result.choice, masks) == "mug"
-    assert result.confidence == result.choice.similarity > 0.5
+    assert _iou(result.choice.indices, masks["mug"]) >= 0.95  # measured 0.979
+    assert result.confidence == result.choice.similarity
+    assert result.confidence == pytest.approx(0.85, abs=0.03)  # measured 0.849
+    # Each need is confidently there (measured 0.955 drop_into, 0.988-0.993 the others).
+    assert min(result.choice.confidence[a] for a in result.needs) >= 0.9
+    # Eight segments: the seven objects one to one, and the teddy's 105-point fragment.
+    named = [_object_named(c, masks) for c in result.candidates if c.plausible]
+    assert sorted(named) == sorted(masks) and len(result.candidates) == len(masks) + 1
     # Ranked by S; only the mug is accepted, every other object says why not.
     similarities = [c.similarity for c in result.candidates]
     assert similarities == sorted(similarities, reverse=True)
     others = [c for c in result.candidates if c is not result.choice]
     assert not any(c.accept for c in others)
+    # None of the others has any of the container's needs inferred.
+    for need in ("pour_into", "drop_into", "stir_null"):
+        assert all(c.confidence[need] == 0 for c in others), need
     assert all("pour_into" in c.reason or "not an object" in c.reason for c in others)
 
 

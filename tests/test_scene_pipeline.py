@@ -25,12 +25,47 @@ def _score(frame, truth, **kwargs):
     return segmentation, segmentation_ari(truth, predicted), match_objects(truth, predicted)
 
 
+#: Fewer points than ObjectRule()'s min_points: a fragment, which replacement never chooses.
+FRAGMENT_POINTS = 200
+
+
+def _check_one_to_one(segmentation, truth, matches, names, n_objects):
+    """Each object's best segment is its own, and every other segment is a fragment lying
+    inside one object: the segment count is the objects plus the fragments, nothing else.
+    Returns the fragments' sizes."""
+    segments = [m.predicted_id for m in matches]
+    assert -1 not in segments, {names[m.truth_id] for m in matches if m.predicted_id < 0}
+    assert len(set(segments)) == n_objects, [(names[m.truth_id], m.predicted_id) for m in matches]
+    fragments = []
+    for k, obj in enumerate(segmentation.objects):
+        if k in segments:
+            continue
+        owners, counts = np.unique(truth[obj.indices], return_counts=True)
+        inside = counts[owners >= 0]
+        # Small, and the points that lie on an object lie on one object, and are most of it
+        # (the rest are mixed depth-edge pixels with no object).
+        assert len(obj.indices) < FRAGMENT_POINTS and len(inside) == 1, (
+            f"segment {k}: {len(obj.indices)} points over {dict(zip(owners, counts))}"
+        )
+        assert inside[0] >= 0.9 * len(obj.indices), dict(zip(owners, counts))
+        fragments.append(len(obj.indices))
+    assert len(segmentation.objects) == n_objects + len(fragments)
+    return fragments
+
+
 def test_default_pipeline_finds_every_object(rendered):
+    """Seven objects, seven segments one to one (plus, with Kinect noise, the teddy's one
+    105-point fragment). Measured IoUs: noise-free min 0.972 (small cube), median 0.998;
+    noisy min 0.863 (the teddy, less its fragment), median 0.972; ARI 0.998 and 0.967."""
     noisy, frame, truth, names = rendered
     segmentation, ari, matches = _score(frame, truth)
-    assert ari >= (0.9 if noisy else 0.95)
-    low = {names[m.truth_id]: round(m.iou, 2) for m in matches if m.iou < 0.5}
-    assert not low, f"objects not found with IoU >= 0.5: {low}"
+    assert ari >= (0.96 if noisy else 0.99)
+    assert len(matches) == len(names) == 7
+    fragments = _check_one_to_one(segmentation, truth, matches, names, len(names))
+    assert len(fragments) <= (1 if noisy else 0), fragments
+    ious = {names[m.truth_id]: round(m.iou, 3) for m in matches}
+    assert min(ious.values()) >= (0.85 if noisy else 0.96), ious
+    assert np.median(list(ious.values())) >= (0.96 if noisy else 0.99), ious
     for obj in segmentation.objects:
         assert obj.descriptor.shape == (288,)  # the default descriptor, as models use
         if obj.n_texlets >= 2:
@@ -49,9 +84,13 @@ def test_distance_clustering_merges_only_the_touching_pair(rendered, method):
     small = next(k for k, v in names.items() if v == "small_cube")
     box = next(k for k, v in names.items() if v == "box")
     merged[merged == small] = box
-    _, ari, matches = _score(frame, merged, cluster_method=method)
-    assert ari >= (0.9 if noisy else 0.95)
-    assert min(m.iou for m in matches) >= 0.5
+    segmentation, ari, matches = _score(frame, merged, cluster_method=method)
+    assert ari >= (0.9 if noisy else 0.94)  # measured 0.918-0.948
+    fragments = _check_one_to_one(segmentation, merged, matches, names, len(names) - 1)
+    assert len(fragments) <= (1 if method == "organized" else 0), fragments
+    # measured min IoU 0.881 (the teddy, organized, noisy), 0.958 for every other object
+    assert min(m.iou for m in matches) >= 0.85
+    assert sorted(m.iou for m in matches)[1] >= 0.94
 
 
 def test_planes_are_table_and_floor(rendered):
