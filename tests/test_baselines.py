@@ -72,7 +72,9 @@ def test_estimator_contract_and_grouped_search(make):
     np.testing.assert_array_equal(first, clone(model).fit(X, Y).predict_confidence(X))  # seeded
     grid = {"n_jobs": [1]} if not isinstance(model, KNeighborsBaseline) else {"n_neighbors": [3, 5]}
     search = GridSearchCV(model, grid, cv=GroupKFold(n_splits=3)).fit(X, Y, groups=objects)
-    assert search.best_score_ > 0.5
+    # Mean S on held-out objects, measured: SVC 0.966, k-NN 1.000, forest 0.918.
+    floor = {"PolySVCBaseline": 0.94, "KNeighborsBaseline": 0.98, "RandomForestBaseline": 0.89}
+    assert search.best_score_ > floor[type(model).__name__]
 
 
 @pytest.mark.parametrize("make", BASELINES, ids=IDS)

@@ -182,7 +182,13 @@ def test_train_selects_hyper_parameters_by_grouped_cv(corpora, tmp_path):
     )
     info = json.loads(js.read_text())["training"]
     assert set(info["selection"]["params"]) == {"degree", "coef0", "nu"}
-    assert -1 <= info["selection"]["cv_similarity"] <= 1
+    # Three families far apart in shape: the grouped CV similarity of the best point is high
+    # (measured 0.967, at degree 2, coef0 0, nu 0.8), and the model written is its refit.
+    assert info["selection"]["cv_similarity"] >= 0.93
+    from affordpcl.learn import load_model
+
+    params = load_model(out)[0].get_params()
+    assert {k: params[k] for k in info["selection"]["params"]} == info["selection"]["params"]
 
 
 def test_evaluate_writes_the_schema_and_the_figures(corpora, tmp_path, capsys):

@@ -202,7 +202,37 @@ def test_sklearn_estimator_contract_and_grouped_grid_search():
     )
     search.fit(X, Y, groups=groups)
     assert set(search.best_params_) == {"degree", "nu"}
-    assert search.best_score_ > 0.5
+    assert search.best_score_ > 0.98  # measured 0.9896 (every point of this grid 0.989-0.990)
+
+
+def test_grid_search_finds_the_known_best_embedding():
+    """A grid with a known best: on 11 labels that each occur on 20-40 % of the samples the
+    paper's uncentred embedding pulls every prediction towards "absent" (section 8.6), so the
+    centred one wins at every nu. Measured (4 grouped folds): S 0.083 centred against 0.015-
+    0.019 paper."""
+    X, Y = make_multilabel_classification(
+        n_samples=400, n_features=144, n_classes=11, n_labels=3, random_state=0
+    )
+    groups = np.arange(len(X)) % 8
+    search = select_model(
+        X,
+        Y,
+        groups,
+        param_grid={"embedding": ["centred", "paper"], "nu": [0.2, 0.5]},
+        n_splits=4,
+        base=JointSVM(degree=3, threshold=0.5),
+        progress=False,
+    )
+    assert search.best_params_["embedding"] == "centred"
+    scores = dict(
+        zip(
+            [(p["embedding"], p["nu"]) for p in search.cv_results_["params"]],
+            search.cv_results_["mean_test_score"],
+        )
+    )
+    for nu in (0.2, 0.5):
+        assert scores[("centred", nu)] > scores[("paper", nu)] + 0.04
+    assert search.best_score_ == pytest.approx(0.083, abs=0.02)
 
 
 @pytest.mark.parametrize(

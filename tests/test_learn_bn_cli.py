@@ -6,10 +6,18 @@ robot-harness stand-in log (standin_log), written to CSV.
 
 import json
 
+import numpy as np
 import pytest
 
 from affordpcl.cli import main
-from bayes_networks import DISCRETE_EDGES, discrete_sample, gaussian_sample, standin_log
+from bayes_networks import (
+    DISCRETE_EDGES,
+    discrete_network,
+    discrete_sample,
+    gaussian_coefficients,
+    gaussian_sample,
+    standin_log,
+)
 
 
 @pytest.fixture(scope="module")
@@ -59,6 +67,16 @@ def test_discrete_table_json_and_query(tables, tmp_path, capsys):
     assert len(edges ^ set(DISCRETE_EDGES)) <= 1
     probabilities = payload["query"]["probabilities"]
     assert set(probabilities) == {"s0", "s1"} and sum(probabilities.values()) == pytest.approx(1.0)
+    # The answer itself: variable elimination on the network that generated the rows gives
+    # P(move = s0 | action = s1, shape = s0) = 0.922; 3000 rows (about 250 with this
+    # evidence) gave 0.910, a standard error of about 0.017 away.
+    from pgmpy.inference import VariableElimination
+
+    exact = VariableElimination(discrete_network()).query(
+        ["move"], evidence={"action": "s1", "shape": "s0"}, show_progress=False
+    )
+    for state, value in zip(exact.state_names["move"], exact.values):
+        assert probabilities[state] == pytest.approx(value, abs=0.03), state
     printed = capsys.readouterr().out
     assert "contact -> move" in printed and "P(move | action=s1,shape=s0)" in printed
 
@@ -121,6 +139,38 @@ def test_gaussian_table_with_bge_and_discretised_table(tables, tmp_path):
     )
     query = json.loads(out.read_text())["query"]
     assert query["type"] == "continuous" and query["sd"] > 0
+    # grip = b_size size + b_pos pos + b_ecc ecc + N(0, 1) with standard normal roots, so
+    # grip | pos = 1 ~ N(b_pos, 1 + b_size^2 + b_ecc^2): 0.529 and sd 1.618 (learned from
+    # 1500 rows: 0.505 and 1.597).
+    beta = gaussian_coefficients(0)
+    assert query["mean"] == pytest.approx(beta[("pos", "grip")], abs=0.1)
+    sd = np.sqrt(1 + beta[("size", "grip")] ** 2 + beta[("ecc", "grip")] ** 2)
+    assert query["sd"] == pytest.approx(sd, abs=0.08)
+    # With every parent given, the conditional is the generating regression itself.
+    evidence = {"size": 1.0, "pos": 0.5, "ecc": -1.0}
+    assert (
+        main(
+            [
+                "learn-bn",
+                str(tables["gauss"]),
+                "--score",
+                "bge",
+                "--method",
+                "ges",
+                "--query",
+                ",".join(f"{k}={v}" for k, v in evidence.items()),
+                "--target",
+                "grip",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    query = json.loads(out.read_text())["query"]
+    mean = sum(beta[(k, "grip")] * v for k, v in evidence.items())
+    assert query["mean"] == pytest.approx(mean, abs=0.1)
+    assert query["sd"] == pytest.approx(1.0, abs=0.05)
     assert (
         main(
             [

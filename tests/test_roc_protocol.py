@@ -79,7 +79,7 @@ def test_select_model_splits_by_object():
     for train, test in search.cv.split(X, Y, groups):
         assert not set(groups[train]) & set(groups[test]), "an object in training and validation"
     assert search.best_params_["degree"] in (1, 3)
-    assert search.best_score_ > 0.5  # mean similarity S on objects never trained on
+    assert search.best_score_ > 0.98  # mean S on objects never trained on (measured 0.993)
     assert search.best_estimator_.predict_inferred(X).tolist() == Y.tolist()
     with pytest.raises(ValueError, match="2 objects"):
         select_model(X, Y, np.zeros(48))
