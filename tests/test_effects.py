@@ -53,7 +53,9 @@ def test_poke_moves_the_wheel_and_perception_agrees_with_ground_truth(cell):
     )
     effects = record.effects
     assert effects.moved and effects.true_distance > 0.2
-    assert effects.distance == pytest.approx(effects.true_distance, abs=0.015)
+    # Measured: 3.5 mm off over 48 cm of rolling (benchmarks/README.md: a median of 1 mm,
+    # at most 12 mm, over 150 pokes).
+    assert effects.distance == pytest.approx(effects.true_distance, abs=0.006)
     assert effects.force > 1.0
     assert effects.gripper_dist < 0.005  # a poke strikes with closed fingers
     assert not record.outcome.motion.touched_forbidden  # the arm never touched the table
@@ -81,8 +83,9 @@ def test_push_turn_of_a_bar_is_perceived(cell):
     )
     effects = record.effects
     assert effects.moved
-    assert effects.distance == pytest.approx(effects.true_distance, abs=0.015)
-    assert effects.rotation == pytest.approx(effects.true_rotation, abs=np.radians(6))
+    # Measured: 1.2 mm off over 6.9 cm, and 0.7 degrees off a 0.7 degree turn.
+    assert effects.distance == pytest.approx(effects.true_distance, abs=0.003)
+    assert effects.rotation == pytest.approx(effects.true_rotation, abs=np.radians(2))
 
 
 @pytest.mark.parametrize(
