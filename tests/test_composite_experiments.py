@@ -12,9 +12,23 @@ Two data sources, kept apart:
 import numpy as np
 import pytest
 
-from affordpcl.bayes import EXPECTED_PARENTS, composite_report
+from affordpcl.bayes import composite_report
 from affordpcl.robot import explore
 from bayes_networks import standin_log
+
+#: P2 Figs. 5 and 4, the parents of distance, written here rather than read from the package.
+EXPECTED_PARENTS = {
+    "acquisition": {"action", "objectBottom", "objectTop"},
+    "maintenance": {"action", "objectBottom"},
+    "loss": {"action", "objectBottom"},
+}
+#: P2 4.2, mean poke distances (cm).
+PAPER_DISTANCES_CM = {
+    ("cart", "none"): 45.0,
+    ("blockLoad", "none"): 9.0,
+    ("cart", "blockLoad"): 28.4,
+    ("blockLoad", "cart"): 3.8,
+}
 
 
 def _check_experiment(report, experiment):
@@ -91,3 +105,30 @@ def test_simulated_experiment_full(experiment):
             r.predicted_mean for r in load_bottom
         )
         assert min(r.observed_mean for r in cart_bottom) > max(r.observed_mean for r in load_bottom)
+        _check_paper2_comparison(experiment, rows)
+
+
+#: P2 4.2: the never-trained composite, (bottom, top), and its bottom alone.
+COMPOSITE = {"maintenance": ("cart", "blockLoad"), "loss": ("blockLoad", "cart")}
+#: benchmarks/README.md, "Composite-object experiments", seed 0: predicted and observed cm.
+MEASURED_CM = {"maintenance": (39.1, 23.9), "loss": (8.3, 5.5)}
+
+
+def _check_paper2_comparison(experiment, rows):
+    """P2's comparison of the composite (45 predicted from the cart against 28.4 cm observed;
+    9 from the blockLoad against 3.8): the prediction is the bottom's own observed distance,
+    and it overestimates the composite's. The harness's numbers (benchmarks/README.md) within
+    1.5 cm; the ratio observed / predicted near P2's for maintenance (0.61 against 0.63);
+    for loss P2 measured 0.42, the harness 0.66: only the overestimate is asserted."""
+    bottom, top = COMPOSITE[experiment]
+    composite, alone = rows[(bottom, top)], rows[(bottom, "none")]
+    assert not composite.trained and composite.n_observed >= 10
+    assert composite.predicted_mean == pytest.approx(alone.observed_mean, abs=0.5)
+    predicted, observed = MEASURED_CM[experiment]
+    assert composite.predicted_mean == pytest.approx(predicted, abs=1.5)
+    assert composite.observed_mean == pytest.approx(observed, abs=1.5)
+    ratio = composite.observed_mean / composite.predicted_mean
+    paper = PAPER_DISTANCES_CM[(bottom, top)] / PAPER_DISTANCES_CM[(bottom, "none")]
+    if experiment == "maintenance":
+        assert ratio == pytest.approx(paper, abs=0.1)
+    assert ratio < 0.8  # the network overestimates the composite, as in P2
