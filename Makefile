@@ -2,6 +2,7 @@
 # make demo    : the main job on the built-in default scene
 # make test    : the C++ suite (ctest), the Python suite (pytest) and the linter (ruff)
 # make bench   : the benchmarks (installs the optional Open3D baseline)
+# make mutation: mutation testing of core Python modules (installs cosmic-ray; slow, about 1 h)
 VENV    := .venv
 PY      := $(VENV)/bin/python
 BUILD   := build/cmake
@@ -10,7 +11,7 @@ SOURCES := $(shell find cpp bindings python -type f -not -name '*.pyc') CMakeLis
 # build dir also holds the C++ tests that `make test` runs with ctest.
 PIP_BUILD := --no-build-isolation -C build-dir=$(BUILD) -C cmake.define.AFFORDPCL_BUILD_TESTS=ON
 
-.PHONY: install demo test ctest pytest lint bench clean
+.PHONY: install demo test ctest pytest lint bench mutation clean
 install: $(VENV)/.installed
 
 $(VENV)/.system-deps: scripts/install-system-deps.sh
@@ -46,6 +47,11 @@ test: lint ctest pytest
 bench: install
 	$(PY) -m pip install -q $(PIP_BUILD) ".[test,bench]"
 	$(PY) benchmarks/perception.py
+
+# Not part of `make test`: each mutant is one pytest run (benchmarks/README.md, "Mutation testing").
+mutation: install
+	$(PY) -m pip install -q $(PIP_BUILD) ".[test,mutation]"
+	$(PY) scripts/mutation.py
 
 clean:
 	rm -rf build $(VENV)
