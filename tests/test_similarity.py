@@ -52,3 +52,39 @@ def test_bad_scores_are_refused(bad):
 def test_unknown_negative_rate():
     with pytest.raises(ValueError, match="negative_rate"):
         similarity(np.array([[1, 0]]), np.array([[1.0, 0.0]]), negative_rate="fpr")
+
+
+def test_sets_of_one_and_of_none():
+    """The edge counts the guards of eqs. 7-9 are for: no true affordance, one prediction,
+    one negative label, no negative label. Each S written out by hand."""
+    cases = {
+        # No true affordance, one false positive: -0.4 x FDR 1/1, or x fall-out 1/4.
+        "none_true": ([[0, 0, 0, 0]], [[0.4, 0.0, 0.0, 0.0]], -0.4, -0.1),
+        # Every label true: no negative, so the fall-out term is 0 (not 0/0).
+        "all_true": ([[1, 1]], [[1.0, 0.0]], 0.5, 0.5),
+        # One negative label, predicted at 0.5: FDR 1/2, fall-out 1/1.
+        "one_negative": ([[1, 0]], [[1.0, 0.5]], 0.75, 0.5),
+    }
+    for name, (truth, scores, s_fdr, s_fallout) in cases.items():
+        truth, scores = np.array(truth), np.array(scores)
+        assert similarity(truth, scores)[0] == pytest.approx(s_fdr), name
+        assert similarity(truth, scores, negative_rate="fallout")[0] == pytest.approx(s_fallout)
+
+
+def test_object_similarity_averages_each_objects_own_views():
+    truth = np.array([CONT3] * 4)
+    scores = np.array([CONT3, HAND5, CONT3, np.zeros(11)], dtype=float)
+    groups = np.array(["a", "a", "b", "c"])  # S per view: 1, -1, 1, 0
+    assert object_similarity(truth, scores, groups) == {"a": 0.0, "b": 1.0, "c": 0.0}
+    for bad in (groups[:-1], np.append(groups, "d")):
+        with pytest.raises(ValueError, match="one entry per sample"):
+            object_similarity(truth, scores, bad)
+
+
+@pytest.mark.parametrize(
+    "truth_shape, scores_shape",
+    [((1, 4), (1, 3)), ((1, 4), (1, 5)), ((2, 4), (1, 4)), ((4,), (4,)), ((1, 2, 2), (1, 2, 2))],
+)
+def test_shapes_must_be_one_and_two_dimensional(truth_shape, scores_shape):
+    with pytest.raises(ValueError, match="2-D of one shape"):
+        similarity(np.zeros(truth_shape, dtype=int), np.zeros(scores_shape))
