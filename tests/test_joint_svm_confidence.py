@@ -237,3 +237,22 @@ def test_out_of_fold_calibration_is_the_fit_to_held_out_predictions(data):
     in_sample = _fit(data)
     # In-sample raw values give another fit (measured: gamma differs by up to 0.014).
     assert np.abs(in_sample.gamma_ - gamma).max() > 0.005
+
+
+def test_an_affordance_constant_in_training_gets_gamma_zero_and_its_rate(data):
+    """A label every training sample has (or none has) centres to a zero embedding, so its
+    raw value is 0 everywhere: no variance to fit, and section 9.1 says gamma = 0, mu = the
+    mean inferred value (not 0/0)."""
+    X, Y = data
+    Y = Y.copy()
+    Y[:, 0], Y[:, 1] = 1, 0
+    model = JointSVM(degree=2, threshold=0.5).fit(X, Y)
+    raw = model.decision_function(X)
+    assert np.abs(raw[:, :2]).max() < 1e-12
+    np.testing.assert_array_equal(model.gamma_[:2], [0.0, 0.0])
+    np.testing.assert_allclose(model.mu_[:2], [1.0, 0.0])
+    scores = model.predict_confidence(X)
+    assert np.isfinite(scores).all()
+    # eta = 0 for the always-present label: closeness p = 1 / (1 + e^-5) on every sample.
+    np.testing.assert_allclose(scores[:, 0], 1 / (1 + np.exp(-MU_LOGISTIC / SIGMA)))
+    assert np.all(scores[:, 1] == 0)
