@@ -50,11 +50,18 @@ from sklearn.utils.validation import check_is_fitted
 from ._confidence_api import ConfidenceMixin
 from ._inputs import prediction_data, training_data
 from .kernels import auto_degree, joint_gram, kernel_blocks
+from .nystroem import landmark_kernel, row_blocks, transposed_product
+from .primal_solver import solve_one_class_primal
 from .threshold import roc_threshold
 
 #: The squared constant coordinate lambda^2 appended to every centred label embedding
 #: (docs/algorithms.md section 8.6); small, so that it only matters where rho would be <= 0.
 OUTPUT_CONSTANT = 1e-3
+
+#: solver="auto" solves the exact dual up to this many training views and the approximate
+#: primal above (docs/algorithms.md section 8.11): the dual's Q takes 8 n^2 bytes, 3.2 GB at
+#: 20,000 views, the largest size measured to fit in 4 GB (benchmarks/README.md, "Learning").
+APPROX_ABOVE = 20_000
 
 
 class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
@@ -104,6 +111,14 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
     tol : float, default 1e-3; LIBSVM stopping tolerance.
     cache_size : float, default 500 (MB); LIBSVM kernel cache.
     shrinking : bool, default True; LIBSVM's shrinking heuristic.
+    solver : "auto" (default), "dual" or "primal_approx"
+        "dual": LIBSVM on the n x n matrix Q (exact; 8 n^2 bytes). "primal_approx": Nystroem
+        features of the input kernel on n_components landmarks and the same one-class
+        problem solved in the primal (docs/algorithms.md section 8.11; memory ~4 n
+        n_components bytes). "auto": "dual" up to APPROX_ABOVE (20,000) training views.
+    n_components : int >= 1, default 1000; landmarks of "primal_approx" (all rows when
+        n_components >= n).
+    random_state : int >= 0, default 0; seed of the landmark draw of "primal_approx".
 
     Attributes
     ----------
@@ -116,7 +131,13 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
     support_codes_ : (n_sv,) each support vector's index into candidates_.
     gamma_, mu_ : (T,) calibration of eq. 3; bias_ : (T,) added to raw.
     threshold_ : float, the confidence threshold `predict` applies.
-    n_iter_ : int, LIBSVM iterations.
+    n_iter_ : int, LIBSVM iterations (L-BFGS iterations for "primal_approx").
+    solver_ : "dual" or "primal_approx", the solver used.
+    support_, dual_coef_, support_inputs_, support_codes_: the dual's expansion ("dual" only).
+    landmarks_ : (m, d) landmark inputs, landmark_coef_ : (m, n_candidates) the expansion
+        raw(x) and f(x, c) are computed from ("primal_approx" only: per candidate c,
+        sum_i b_i k(x_i, x) over training views of label vector c equals
+        k_L(x) @ landmark_coef_[:, c]).
     """
 
     _parameter_constraints: dict = {
@@ -137,6 +158,9 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         "tol": [Interval(Real, 0, None, closed="neither")],
         "cache_size": [Interval(Real, 0, None, closed="neither")],
         "shrinking": ["boolean"],
+        "solver": [StrOptions({"auto", "dual", "primal_approx"})],
+        "n_components": [Interval(Integral, 1, None, closed="left")],
+        "random_state": [Interval(Integral, 0, None, closed="left")],
     }
 
     def __init__(
@@ -159,6 +183,9 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         tol=1e-3,
         cache_size=500,
         shrinking=True,
+        solver="auto",
+        n_components=1000,
+        random_state=0,
     ):
         self.degree = degree
         self.coef0 = coef0
@@ -177,6 +204,9 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         self.tol = tol
         self.cache_size = cache_size
         self.shrinking = shrinking
+        self.solver = solver
+        self.n_components = n_components
+        self.random_state = random_state
 
     # ------------------------------------------------------------------ output space
 
@@ -241,11 +271,24 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
             if self.degree == "auto"
             else float(self.degree)
         )
-        held_out = None
-        if self.calibration_source == "out_of_fold" or self.threshold == "roc":
-            held_out = self._out_of_fold(X, Y, groups)
+        self.solver_ = self._solver_for(len(X))
+        # The primal route's landmark kernel of every row is computed once: the held-out
+        # fits take its rows (the landmarks are a feature map drawn without labels).
+        landmarks = None
+        if self.solver_ == "primal_approx":
+            landmarks = landmark_kernel(
+                X,
+                self.n_components,
+                degree=self.degree_,
+                coef0=self.coef0,
+                seed=self.random_state,
+            )
         out_of_fold = self.calibration_source == "out_of_fold"
-        in_sample = self._fit_model(X, Y, in_sample=not out_of_fold)
+        in_sample = self._fit_model(X, Y, in_sample=not out_of_fold, landmarks=landmarks)
+        held_out = None
+        if out_of_fold or self.threshold == "roc":
+            # After the whole fit: the primal route's held-out fits start from its solution.
+            held_out = self._out_of_fold(X, Y, groups, landmarks)
         self._fit_calibration(*(held_out if out_of_fold else in_sample))
         if self.threshold == "roc":
             self.threshold_ = roc_threshold(Y, self._confidence(*held_out))
@@ -253,11 +296,35 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
             self.threshold_ = float(self.threshold)
         return self
 
-    def _fit_model(self, X: np.ndarray, Y: np.ndarray, *, in_sample: bool):
-        """Solve the MMR dual on L1-normalised X; return the in-sample (raw, inferred)
-        when asked or when the median bias needs them (computed once for both)."""
+    def _solver_for(self, n_samples: int) -> str:
+        if self.solver != "auto":
+            return self.solver
+        return "dual" if n_samples <= APPROX_ABOVE else "primal_approx"
+
+    def _fit_model(
+        self, X: np.ndarray, Y: np.ndarray, *, in_sample: bool, landmarks=None, start=None
+    ):
+        """Solve the MMR on L1-normalised X (the dual, or the primal over `landmarks`, a
+        LandmarkKernel of these rows); return the in-sample (raw, inferred) when asked or
+        when the median bias needs them (computed once for both)."""
         self.n_labels_ = Y.shape[1]
         codes = self._set_output_space(Y)
+        if landmarks is None:
+            self._solve_dual(X, codes)
+        else:
+            self._solve_primal(landmarks, codes, start)
+        self.bias_ = np.zeros(self.n_labels_)
+        if self.bias == "none" and not in_sample:
+            return None
+        raw, joint_scores = self._raw_and_scores(X, None if landmarks is None else landmarks.rows)
+        if self.bias == "median":
+            psi = self._embedding(2.0 * Y - 1.0)
+            self.bias_ = np.median(psi - raw, axis=0)
+            raw += self.bias_
+        return raw, self._decode(raw, joint_scores)
+
+    def _solve_dual(self, X: np.ndarray, codes: np.ndarray) -> None:
+        """LIBSVM's one-class solver on Q (section 8.3): the support vectors' expansion."""
         Q = joint_gram(X, codes, self.candidate_gram_, degree=self.degree_, coef0=self.coef0)
         solver = OneClassSVM(
             kernel="precomputed",
@@ -268,6 +335,16 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         ).fit(Q)
         del Q  # 3.2 GB at 20,000 views: gone before the predictions below
         rho = float(solver.offset_[0])
+        self._check_rho(rho)
+        support = solver.support_
+        self.support_ = support
+        self.dual_coef_ = solver.dual_coef_[0] / rho  # b = alpha / rho on the support
+        self.C_ = 1.0 / rho
+        self.n_iter_ = int(solver.n_iter_)
+        self.support_inputs_ = X[support]
+        self.support_codes_ = codes[support]
+
+    def _check_rho(self, rho: float) -> None:
         if not rho > 0:
             # The origin lies in the convex hull of the joint features psi(y) x phi(x) (e.g.
             # equal descriptors with opposite labels): the nu-solution is the C = inf one.
@@ -278,38 +355,72 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
                 "conflicting label vectors?), so the MMR bound C = 1/rho is "
                 "infinite; lower nu or raise the kernel degree"
             )
-        support = solver.support_
-        self.support_ = support
-        self.dual_coef_ = solver.dual_coef_[0] / rho  # b = alpha / rho on the support
-        self.C_ = 1.0 / rho
-        self.n_iter_ = int(solver.n_iter_)
-        self.support_inputs_ = X[support]
-        self.support_codes_ = codes[support]
-        self.bias_ = np.zeros(self.n_labels_)
-        if self.bias == "none" and not in_sample:
-            return None
-        raw, joint_scores = self._raw_and_scores(X)
-        if self.bias == "median":
-            psi = self._embedding(2.0 * Y - 1.0)
-            self.bias_ = np.median(psi - raw, axis=0)
-            raw += self.bias_
-        return raw, self._decode(raw, joint_scores)
 
-    def _raw_and_scores(self, X: np.ndarray):
+    def _solve_primal(self, landmarks, codes: np.ndarray, start=None) -> None:
+        """The one-class problem in the primal over Nystroem features (section 8.11): the
+        expansion over the landmarks. The output features are a factor of the candidates'
+        output Gram (candidate_gram_ = F F^T), so the joint features' inner products are
+        the Nystroem Kx times the exact Ky."""
+        values, vectors = np.linalg.eigh(self.candidate_gram_)
+        keep = values > 1e-12 * max(values.max(), 0.0)
+        factor = vectors[:, keep] * np.sqrt(values[keep])
+        if start is not None:  # (candidates, their scores F W, rho) of a superset's solution
+            candidates, scores, start_rho = start
+            index = [_row_index(candidates, c) for c in self.candidates_]
+            W0 = np.linalg.lstsq(factor, scores[index], rcond=None)[0]
+            start = np.concatenate([W0.ravel(), [start_rho]])
+        alpha, rho, self.n_iter_, theta = solve_one_class_primal(
+            landmarks.rows, landmarks.projection, factor[codes], self.nu, tol=self.tol, start=start
+        )
+        # Kept for the held-out fits' start: the per-candidate score map is independent of the
+        # output factor's basis, which differs between folds.
+        W = theta[:-1].reshape(factor.shape[1], -1)
+        self._primal_solution = (self.candidates_, factor @ W, theta[-1])
+        self._check_rho(rho)
+        beta = alpha / rho
+        # sum_i b_i k(x_i, x) over the views of candidate c is k_L(x) P^T P sum_i b_i k_L(x_i).
+        per_candidate = np.zeros((len(codes), len(self.candidates_)))
+        per_candidate[np.arange(len(codes)), codes] = beta
+        sums = transposed_product(landmarks.rows, per_candidate)
+        P = landmarks.projection
+        self.landmarks_ = landmarks.landmarks
+        self.landmark_coef_ = P.T @ (P @ sums)
+        self.C_ = 1.0 / rho
+
+    def _expansion(self):
+        """(inputs, weights of raw (len(inputs), T), weights of the joint scores
+        (len(inputs), n_candidates) or None): raw(x) = k(x, inputs) @ weights + bias_."""
+        user_kernel = self.output_kernel is not None
+        if getattr(self, "solver_", "dual") == "dual":
+            support_psi = self._embedding(2.0 * self.candidates_[self.support_codes_] - 1.0)
+            weights = self.dual_coef_[:, None] * support_psi
+            candidate_weights = (
+                self.dual_coef_[:, None] * self.candidate_gram_[self.support_codes_]
+                if user_kernel
+                else None
+            )
+            return self.support_inputs_, weights, candidate_weights
+        coef = self.landmark_coef_
+        weights = coef @ self._embedding(2.0 * self.candidates_ - 1.0)
+        return self.landmarks_, weights, coef @ self.candidate_gram_ if user_kernel else None
+
+    def _raw_and_scores(self, X: np.ndarray, kernel_rows=None):
         """raw(x) (P1 eq. 1, (n, T), with bias_) and, for a user output kernel, the joint
         scores f(x, c) = sum_i b_i Ky(y_i, c) k(x_i, x) of the candidates ((n, n_candidates);
         None for the linear kernel, whose scores follow from raw). Kernels against the
-        support vectors, in row blocks."""
-        support_psi = self._embedding(2.0 * self.candidates_[self.support_codes_] - 1.0)
-        weights = self.dual_coef_[:, None] * support_psi
+        support vectors (or landmarks), in row blocks; kernel_rows: those kernels already
+        computed (the primal route's training rows against its landmarks)."""
+        inputs, weights, candidate_weights = self._expansion()
         raw = np.empty((len(X), self.n_labels_))
         joint = None
-        if self.output_kernel is not None:
-            candidate_weights = self.dual_coef_[:, None] * self.candidate_gram_[self.support_codes_]
+        if candidate_weights is not None:
             joint = np.empty((len(X), len(self.candidates_)))
-        for rows, block in kernel_blocks(
-            X, self.support_inputs_, degree=self.degree_, coef0=self.coef0
-        ):
+        blocks = (
+            kernel_blocks(X, inputs, degree=self.degree_, coef0=self.coef0)
+            if kernel_rows is None
+            else ((rows, kernel_rows[rows]) for rows in row_blocks(len(X)))
+        )
+        for rows, block in blocks:
             raw[rows] = block @ weights
             if joint is not None:
                 joint[rows] = block @ candidate_weights
@@ -339,7 +450,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
             self.gamma_ = np.array([g for g, _ in fits])
             self.mu_ = np.array([m for _, m in fits])
 
-    def _out_of_fold(self, X, Y, groups):
+    def _out_of_fold(self, X, Y, groups, landmarks=None):
         """(raw, inferred) of each sample from a model fitted without its fold."""
         folds = int(self.n_calibration_folds)
         if groups is not None:
@@ -356,17 +467,29 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         for train, test in splits:
             model = JointSVM(**params)
             model.degree_ = self.degree_
-            model._fit_model(X[train], Y[train], in_sample=False)
-            raw[test], joint = model._raw_and_scores(X[test])
+            model.solver_ = self.solver_  # the whole set's solver, whatever the fold's size
+            fold, start = None, None
+            if landmarks is not None:
+                fold = landmarks.take(train)
+                start = self._fold_start(len(train) / len(X))
+            model._fit_model(X[train], Y[train], in_sample=False, landmarks=fold, start=start)
+            rows = None if landmarks is None else landmarks.rows[test]
+            raw[test], joint = model._raw_and_scores(X[test], rows)
             inferred[test] = model._decode(raw[test], joint)
         # This model's own fit (on all samples) is made after; only the calibration or the
         # threshold come from the folds.
         return raw, inferred
 
+    def _fold_start(self, fraction: float):
+        """The whole fit's primal solution scaled to a fold with `fraction` of the rows
+        (W = sum_i alpha_i z_i and rho grow with the rows)."""
+        candidates, scores, rho = self._primal_solution
+        return candidates, scores * fraction, rho * fraction
+
     # ------------------------------------------------------------------ predict
 
     def _predict_parts(self, X) -> tuple[np.ndarray, np.ndarray]:
-        X = prediction_data(self, X, "dual_coef_")
+        X = prediction_data(self, X, "C_")
         raw, joint = self._raw_and_scores(X)
         return raw, self._decode(raw, joint)
 
@@ -405,6 +528,11 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         raw, _ = self._predict_parts(X)
         z = (self.gamma_ * raw + self.mu_ - self.mu_logistic) / self.sigma
         return 1.0 / (1.0 + np.exp(np.clip(-z, -700, 700)))
+
+
+def _row_index(rows: np.ndarray, row: np.ndarray) -> int:
+    """The index of `row` among the rows of a 2-D array (it must be there)."""
+    return int(np.flatnonzero((rows == row).all(axis=1))[0])
 
 
 def _least_squares(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:

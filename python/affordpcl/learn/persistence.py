@@ -27,27 +27,23 @@ from .joint_svm import JointSVM
 
 FORMAT = "affordpcl-jointsvm"
 #: 2: centred label embedding (label_mean_, candidate_gram_, support_codes_), degree_ and
-#: threshold_.
-FORMAT_VERSION = 2
+#: threshold_. 3: solver_, and the approximate solver's landmark expansion (landmarks_,
+#: landmark_coef_) in place of the support vectors. Version 2 files are read as "dual".
+FORMAT_VERSION = 3
+_READABLE_VERSIONS = (2, 3)
 
-_ARRAYS = (
-    "support_",
-    "dual_coef_",
-    "support_inputs_",
-    "support_codes_",
-    "candidates_",
-    "label_mean_",
-    "candidate_gram_",
-    "bias_",
-    "gamma_",
-    "mu_",
-)
+#: The arrays every model has, and those of each solver's expansion.
+_COMMON_ARRAYS = ("candidates_", "label_mean_", "candidate_gram_", "bias_", "gamma_", "mu_")
+_SOLVER_ARRAYS = {
+    "dual": ("support_", "dual_coef_", "support_inputs_", "support_codes_"),
+    "primal_approx": ("landmarks_", "landmark_coef_"),
+}
 _SCALARS = ("C_", "n_labels_", "n_features_in_", "threshold_", "degree_")
 
 
 def save_model(path, model: JointSVM, *, extra: dict | None = None) -> None:
     """Write a fitted JointSVM to `path` (.npz); `extra` is JSON metadata kept with it."""
-    if not isinstance(model, JointSVM) or not hasattr(model, "dual_coef_"):
+    if not isinstance(model, JointSVM) or not hasattr(model, "C_"):
         raise ValueError("save_model needs a fitted JointSVM")
     if model.output_kernel is not None:
         raise ValueError(
@@ -58,12 +54,19 @@ def save_model(path, model: JointSVM, *, extra: dict | None = None) -> None:
         "format_version": FORMAT_VERSION,
         "descriptor_version": DESCRIPTOR_VERSION,
         "params": model.get_params(),
-        "scalars": {name: _plain(getattr(model, name)) for name in _SCALARS},
+        "scalars": {
+            **{name: _plain(getattr(model, name)) for name in _SCALARS},
+            "solver_": model.solver_,
+        },
         "extra": extra or {},
     }
-    arrays = {name: getattr(model, name) for name in _ARRAYS}
+    arrays = {name: getattr(model, name) for name in _arrays_of(model.solver_)}
     with open(os.fspath(path), "wb") as stream:
         np.savez_compressed(stream, metadata=np.array(json.dumps(metadata)), **arrays)
+
+
+def _arrays_of(solver: str) -> tuple:
+    return _COMMON_ARRAYS + _SOLVER_ARRAYS[solver]
 
 
 def _plain(value):
@@ -81,10 +84,18 @@ def load_model(path) -> tuple[JointSVM, dict]:
     if not os.path.isfile(path):
         raise FileNotFoundError(f"no such model file: '{path}'")
     try:
-        arrays = read_npz(path, required=("metadata", *_ARRAYS))
+        arrays = read_npz(
+            path,
+            required=("metadata", *_COMMON_ARRAYS),
+            optional=[name for names in _SOLVER_ARRAYS.values() for name in names],
+        )
         metadata = _metadata(arrays.pop("metadata"))
         _check_versions(metadata)
-        model = _model_from(metadata, arrays)
+        solver = _solver_of(metadata)
+        missing = [name for name in _SOLVER_ARRAYS[solver] if name not in arrays]
+        if missing:
+            raise ValueError(f"it has no {missing[0]!r} array")
+        model = _model_from(metadata, arrays, solver)
     except ValueError as error:
         raise ValueError(f"'{path}' is not a usable affordpcl model: {error}") from None
     return model, metadata["extra"]
@@ -106,10 +117,11 @@ def _metadata(text: np.ndarray) -> dict:
 def _check_versions(metadata: dict) -> None:
     if metadata.get("format") != FORMAT:
         raise ValueError("it is not an affordpcl JointSVM model")
-    if metadata.get("format_version") != FORMAT_VERSION:
+    if metadata.get("format_version") not in _READABLE_VERSIONS:
         raise ValueError(
             f"it has model format version {metadata.get('format_version')!r}; "
-            f"this affordpcl reads version {FORMAT_VERSION}: retrain it"
+            f"this affordpcl reads versions {', '.join(map(str, _READABLE_VERSIONS))}: "
+            "retrain it"
         )
     if metadata.get("descriptor_version") != DESCRIPTOR_VERSION:
         raise ValueError(
@@ -121,7 +133,17 @@ def _check_versions(metadata: dict) -> None:
             raise ValueError(f"its metadata has no {key!r} object")
 
 
-def _model_from(metadata: dict, arrays: dict) -> JointSVM:
+def _solver_of(metadata: dict) -> str:
+    """The solver whose expansion the file holds ("dual" in version 2 files)."""
+    if metadata["format_version"] == 2:
+        return "dual"
+    solver = metadata["scalars"].get("solver_")
+    if solver not in _SOLVER_ARRAYS:
+        raise ValueError(f"solver_ must be one of {sorted(_SOLVER_ARRAYS)}, got {solver!r}")
+    return solver
+
+
+def _model_from(metadata: dict, arrays: dict, solver: str) -> JointSVM:
     params = metadata["params"]
     known = JointSVM().get_params()
     unknown = sorted(set(params) - set(known))
@@ -132,7 +154,8 @@ def _model_from(metadata: dict, arrays: dict) -> JointSVM:
     model = JointSVM(**params)
     model._validate_params()  # scikit-learn's own checks: types, ranges, options
     scalars = _checked_scalars(metadata["scalars"])
-    for name, value in {**scalars, **_checked_arrays(arrays, scalars)}.items():
+    checked = _checked_arrays(arrays, scalars, solver)
+    for name, value in {**scalars, **checked, "solver_": solver}.items():
         setattr(model, name, value)
     return model
 
@@ -158,16 +181,11 @@ def _checked_scalars(scalars: dict) -> dict:
     return {name: scalars[name] for name in _SCALARS}
 
 
-def _checked_arrays(arrays: dict, scalars: dict) -> dict:
+def _checked_arrays(arrays: dict, scalars: dict, solver: str) -> dict:
     """The arrays as a fitted JointSVM holds them, after checking shapes, dtypes and values."""
     n_labels, n_features = scalars["n_labels_"], scalars["n_features_in_"]
-    n_support = len(np.atleast_1d(arrays["support_"]))
     n_candidates = len(np.atleast_2d(arrays["candidates_"]))
     shapes = {
-        "support_": (n_support,),
-        "dual_coef_": (n_support,),
-        "support_inputs_": (n_support, n_features),
-        "support_codes_": (n_support,),
         "candidates_": (n_candidates, n_labels),
         "label_mean_": (n_labels,),
         "candidate_gram_": (n_candidates, n_candidates),
@@ -175,6 +193,26 @@ def _checked_arrays(arrays: dict, scalars: dict) -> dict:
         "gamma_": (n_labels,),
         "mu_": (n_labels,),
     }
+    if solver == "dual":
+        n_support = len(np.atleast_1d(arrays["support_"]))
+        shapes.update(
+            {
+                "support_": (n_support,),
+                "dual_coef_": (n_support,),
+                "support_inputs_": (n_support, n_features),
+                "support_codes_": (n_support,),
+            }
+        )
+        inputs = "support_inputs_"
+    else:
+        n_support = len(np.atleast_2d(arrays["landmarks_"]))
+        shapes.update(
+            {
+                "landmarks_": (n_support, n_features),
+                "landmark_coef_": (n_support, n_candidates),
+            }
+        )
+        inputs = "landmarks_"
     checked = {}
     for name, shape in shapes.items():
         array = arrays[name]
@@ -186,17 +224,24 @@ def _checked_arrays(arrays: dict, scalars: dict) -> dict:
             raise ValueError(f"{name} holds NaN or infinite values")
         checked[name] = array
     if n_support == 0:
-        raise ValueError("the model has no support vectors")
-    for name, upper in (("support_codes_", n_candidates), ("support_", None)):
-        values = checked[name]
-        if values.dtype.kind not in "iu" or values.min() < 0 or (upper and values.max() >= upper):
-            raise ValueError(f"{name} must hold indices in [0, {upper or 'n'})")
+        raise ValueError(
+            "the model has no support vectors" if solver == "dual" else "the model has no landmarks"
+        )
+    if solver == "dual":
+        for name, upper in (("support_codes_", n_candidates), ("support_", None)):
+            values = checked[name]
+            if (
+                values.dtype.kind not in "iu"
+                or values.min() < 0
+                or (upper and values.max() >= upper)
+            ):
+                raise ValueError(f"{name} must hold indices in [0, {upper or 'n'})")
+        if (checked["dual_coef_"] < 0).any():
+            raise ValueError("dual_coef_ must be >= 0 (the MMR dual's box)")
     if not np.isin(checked["candidates_"], (0, 1)).all():
         raise ValueError("candidates_ must hold only 0 and 1")
-    if (checked["dual_coef_"] < 0).any():
-        raise ValueError("dual_coef_ must be >= 0 (the MMR dual's box)")
-    if (checked["support_inputs_"] < 0).any():
-        raise ValueError("support_inputs_ must be non-negative histograms")
+    if (checked[inputs] < 0).any():
+        raise ValueError(f"{inputs} must be non-negative histograms")
     if (np.abs(checked["label_mean_"]) > 1).any():
         raise ValueError("label_mean_ must lie in [-1, 1] (a mean of signs)")
     checked["candidates_"] = checked["candidates_"].astype(np.int8)
