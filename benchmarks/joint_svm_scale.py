@@ -99,14 +99,18 @@ def builtin_views():
 
 def resampled_views(X: np.ndarray, Y: np.ndarray, size: int, seed: int):
     """`size` synthetic views: real views drawn with replacement, each histogram redrawn
-    as a multinomial with the view's own pair count (1 / its smallest non-zero bin)."""
+    as a multinomial with the view's own pair count (1 / its smallest non-zero bin). Built
+    in chunks into one float64 array, so that the data cost the child's peak memory one copy."""
     rng = np.random.default_rng([seed, size])
     source = rng.integers(0, len(X), size=size)
-    P = np.asarray(X[source], dtype=np.float64)
-    P /= P.sum(axis=1, keepdims=True)
-    smallest = np.where(P > 0, P, np.inf).min(axis=1)
-    pairs = np.maximum(np.rint(1.0 / smallest), 50).astype(np.int64)
-    return rng.multinomial(pairs, P).astype(np.float64), Y[source]
+    out = np.empty((size, X.shape[1]))
+    for start in range(0, size, 10_000):
+        P = np.asarray(X[source[start : start + 10_000]], dtype=np.float64)
+        P /= P.sum(axis=1, keepdims=True)
+        smallest = np.where(P > 0, P, np.inf).min(axis=1)
+        pairs = np.maximum(np.rint(1.0 / smallest), 50).astype(np.int64)
+        out[start : start + len(P)] = rng.multinomial(pairs, P)
+    return out, Y[source]
 
 
 # ----------------------------------------------------------------------------- fits

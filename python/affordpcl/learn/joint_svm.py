@@ -305,8 +305,8 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         self, X: np.ndarray, Y: np.ndarray, *, in_sample: bool, landmarks=None, start=None
     ):
         """Solve the MMR on L1-normalised X (the dual, or the primal over `landmarks`, a
-        LandmarkKernel of these rows); return the in-sample (raw, inferred) when asked or
-        when the median bias needs them (computed once for both)."""
+        LandmarkKernel of these rows, when X may be None); return the in-sample (raw,
+        inferred) when asked or when the median bias needs them (computed once for both)."""
         self.n_labels_ = Y.shape[1]
         codes = self._set_output_space(Y)
         if landmarks is None:
@@ -409,16 +409,18 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         scores f(x, c) = sum_i b_i Ky(y_i, c) k(x_i, x) of the candidates ((n, n_candidates);
         None for the linear kernel, whose scores follow from raw). Kernels against the
         support vectors (or landmarks), in row blocks; kernel_rows: those kernels already
-        computed (the primal route's training rows against its landmarks)."""
+        computed (the primal route's training rows against its landmarks; X may then be
+        None)."""
         inputs, weights, candidate_weights = self._expansion()
-        raw = np.empty((len(X), self.n_labels_))
+        n = len(X) if kernel_rows is None else len(kernel_rows)
+        raw = np.empty((n, self.n_labels_))
         joint = None
         if candidate_weights is not None:
-            joint = np.empty((len(X), len(self.candidates_)))
+            joint = np.empty((n, len(self.candidates_)))
         blocks = (
             kernel_blocks(X, inputs, degree=self.degree_, coef0=self.coef0)
             if kernel_rows is None
-            else ((rows, kernel_rows[rows]) for rows in row_blocks(len(X)))
+            else ((rows, kernel_rows[rows]) for rows in row_blocks(n))
         )
         for rows, block in blocks:
             raw[rows] = block @ weights
@@ -468,13 +470,16 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
             model = JointSVM(**params)
             model.degree_ = self.degree_
             model.solver_ = self.solver_  # the whole set's solver, whatever the fold's size
-            fold, start = None, None
-            if landmarks is not None:
-                fold = landmarks.take(train)
+            if landmarks is None:
+                model._fit_model(X[train], Y[train], in_sample=False)
+                raw[test], joint = model._raw_and_scores(X[test])
+            else:
+                # The primal route needs only the rows' landmark kernels, not a copy of X.
                 start = self._fold_start(len(train) / len(X))
-            model._fit_model(X[train], Y[train], in_sample=False, landmarks=fold, start=start)
-            rows = None if landmarks is None else landmarks.rows[test]
-            raw[test], joint = model._raw_and_scores(X[test], rows)
+                fold = landmarks.take(train)
+                model._fit_model(None, Y[train], in_sample=False, landmarks=fold, start=start)
+                del fold
+                raw[test], joint = model._raw_and_scores(None, landmarks.rows[test])
             inferred[test] = model._decode(raw[test], joint)
         # This model's own fit (on all samples) is made after; only the calibration or the
         # threshold come from the folds.
