@@ -11,7 +11,7 @@ accuracy  The transfer protocol of `affordpcl evaluate` (benchmarks/README.md, "
           draws ~550) with every solver. Mean object S and the per-affordance AUC of the
           presence scores, exactly as `evaluate` computes them (`train_test`, one run whose
           balanced draw takes every view).
-scale     Fit time (median of --repeats up to 20,000 views, one fit above), peak memory
+scale     Fit time (median of --repeats up to 5,000 views, one fit above), peak memory
           (ru_maxrss of a fresh child process that builds the data and fits: what a user
           holding X and fitting needs) and S / per-affordance AUC on held-out objects, at
           --sizes views. Views are resampled from the built-in corpus's real sphere views
@@ -48,7 +48,7 @@ SHARED_OBJECTS = os.path.join("..", "shared", "data", "objects")
 CACHE = os.path.join("build", "bench-cache", "views")
 TRAIN_VIEWS_PER_OBJECT = 68  # 297 objects x 68 = 20,196 sphere views
 TEST_VIEWS_PER_OBJECT = 10
-REPEAT_LIMIT = 20_000
+REPEAT_LIMIT = 5_000  # larger fits are timed once
 
 
 # ----------------------------------------------------------------------------- data
@@ -238,7 +238,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--part", choices=("accuracy", "scale", "all"), default="all")
     parser.add_argument("--sizes", type=int, nargs="+", default=[5000, 20000, 50000, 200000])
-    parser.add_argument("--components", type=int, nargs="+", default=[1000])
+    parser.add_argument("--components", type=int, nargs="+", default=[2000])
+    parser.add_argument(
+        "--skip-exact-accuracy", action="store_true", help="accuracy part: approximate rows only"
+    )
     parser.add_argument("--accuracy-size", type=int, default=20000)
     parser.add_argument("--dual-max", type=int, default=20000)
     parser.add_argument("--repeats", type=int, default=3)
@@ -251,7 +254,8 @@ def main(argv=None) -> int:
         if not os.path.isdir(args.shared):
             print(f"no shared corpus at {args.shared}: accuracy part skipped")
         else:
-            configs = [("dual", 1000)] + [("primal_approx", m) for m in args.components]
+            configs = [] if args.skip_exact_accuracy else [("dual", 1)]
+            configs += [("primal_approx", m) for m in args.components]
             for solver, m in configs:
                 row = in_fresh_process(
                     _accuracy_job, solver, m, args.accuracy_size, args.seed, args.shared
@@ -261,7 +265,7 @@ def main(argv=None) -> int:
             print_accuracy(out["accuracy"])
     if args.part in ("scale", "all"):
         for size in args.sizes:
-            configs = ([("dual", 1000)] if size <= args.dual_max else []) + [
+            configs = ([("dual", 1)] if size <= args.dual_max else []) + [
                 ("primal_approx", m) for m in args.components
             ]
             repeats = args.repeats if size <= REPEAT_LIMIT else 1

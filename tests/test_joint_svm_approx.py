@@ -12,19 +12,21 @@ from test_joint_svm_scale import _views
 
 # A fixed threshold skips the five held-out fits where they are not what is tested.
 FAST = {"threshold": 0.5}
+# Both solvers run to a tight tolerance where their solutions are compared: at the default
+# 1e-3 the primal's L-BFGS stops ~1 % away (docs/algorithms.md section 8.11).
+TIGHT = {"tol": 1e-5}
 
 
 @pytest.fixture(scope="module")
 def data():
-    X, Y, _ = _views(400, seed=1)
-    X_test, _, _ = _views(200, seed=2)
-    return X, Y, X_test
+    X, Y, _ = _views(600, seed=1)  # the last 200: held-out views of the same families
+    return X[:400], Y[:400], X[400:]
 
 
 @pytest.fixture(scope="module")
 def exact(data):
     X, Y, X_test = data
-    model = JointSVM(solver="dual", **FAST).fit(X, Y)
+    model = JointSVM(solver="dual", **FAST, **TIGHT).fit(X, Y)
     return model, model.decision_function(X_test)
 
 
@@ -37,14 +39,14 @@ def test_converges_to_the_exact_dual_as_landmarks_grow(data, exact):
     exact_model, reference = exact
     errors = {}
     for m in (40, 400):
-        model = JointSVM(solver="primal_approx", n_components=m, **FAST).fit(X, Y)
+        model = JointSVM(solver="primal_approx", n_components=m, **FAST, **TIGHT).fit(X, Y)
         errors[m] = _relative_error(model, X_test, reference)
         if m == 400:  # every row a landmark: the kernel is exact, only the smoothing remains
             assert model.C_ == pytest.approx(exact_model.C_, rel=0.01)
             np.testing.assert_array_equal(
                 model.predict_inferred(X_test), exact_model.predict_inferred(X_test)
             )
-    assert errors[400] < 0.02, errors
+    assert errors[400] < 0.01, errors
     assert errors[400] < errors[40] / 5, errors
 
 
@@ -54,10 +56,12 @@ def test_a_user_output_kernel_converges_too(data):
     def output(S1, S2):  # a PSD kernel on sign vectors, not the linear one
         return np.exp(-0.5 * ((S1[:, None, :] - S2[None, :, :]) ** 2).mean(axis=2))
 
-    dual = JointSVM(solver="dual", output_kernel=output, **FAST).fit(X, Y)
-    approx = JointSVM(solver="primal_approx", n_components=len(X), output_kernel=output, **FAST)
+    dual = JointSVM(solver="dual", output_kernel=output, **FAST, **TIGHT).fit(X, Y)
+    approx = JointSVM(
+        solver="primal_approx", n_components=len(X), output_kernel=output, **FAST, **TIGHT
+    )
     approx.fit(X, Y)
-    assert _relative_error(approx, X_test, dual.decision_function(X_test)) < 0.02
+    assert _relative_error(approx, X_test, dual.decision_function(X_test)) < 0.01
     np.testing.assert_array_equal(approx.predict_inferred(X_test), dual.predict_inferred(X_test))
 
 
@@ -87,7 +91,7 @@ def test_held_out_fits_choose_a_threshold_close_to_the_exact_ones(data):
     """threshold='roc' and out-of-fold calibration run the held-out fits, which the primal
     route warm-starts from the whole fit's solution."""
     X, Y, X_test = data
-    kwargs = {"calibration_source": "out_of_fold", "threshold": "roc"}
+    kwargs = {"calibration_source": "out_of_fold", "threshold": "roc", **TIGHT}
     dual = JointSVM(solver="dual", **kwargs).fit(X, Y)
     approx = JointSVM(solver="primal_approx", n_components=len(X), **kwargs).fit(X, Y)
     assert approx.threshold_ == pytest.approx(dual.threshold_, abs=0.01)

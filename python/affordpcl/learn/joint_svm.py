@@ -50,7 +50,7 @@ from sklearn.utils.validation import check_is_fitted
 from ._confidence_api import ConfidenceMixin
 from ._inputs import prediction_data, training_data
 from .kernels import auto_degree, joint_gram, kernel_blocks
-from .nystroem import landmark_kernel, row_blocks, transposed_product
+from .nystroem import landmark_kernel
 from .primal_solver import solve_one_class_primal
 from .threshold import roc_threshold
 
@@ -116,7 +116,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         features of the input kernel on n_components landmarks and the same one-class
         problem solved in the primal (docs/algorithms.md section 8.11; memory ~4 n
         n_components bytes). "auto": "dual" up to APPROX_ABOVE (20,000) training views.
-    n_components : int >= 1, default 1000; landmarks of "primal_approx" (all rows when
+    n_components : int >= 1, default 2000; landmarks of "primal_approx" (all rows when
         n_components >= n).
     random_state : int >= 0, default 0; seed of the landmark draw of "primal_approx".
 
@@ -184,7 +184,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         cache_size=500,
         shrinking=True,
         solver="auto",
-        n_components=1000,
+        n_components=2000,
         random_state=0,
     ):
         self.degree = degree
@@ -316,7 +316,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         self.bias_ = np.zeros(self.n_labels_)
         if self.bias == "none" and not in_sample:
             return None
-        raw, joint_scores = self._raw_and_scores(X, None if landmarks is None else landmarks.rows)
+        raw, joint_scores = self._raw_and_scores(X, landmarks)
         if self.bias == "median":
             psi = self._embedding(2.0 * Y - 1.0)
             self.bias_ = np.median(psi - raw, axis=0)
@@ -370,7 +370,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
             W0 = np.linalg.lstsq(factor, scores[index], rcond=None)[0]
             start = np.concatenate([W0.ravel(), [start_rho]])
         alpha, rho, self.n_iter_, theta = solve_one_class_primal(
-            landmarks.rows, landmarks.projection, factor[codes], self.nu, tol=self.tol, start=start
+            landmarks, factor[codes], self.nu, tol=self.tol, start=start
         )
         # Kept for the held-out fits' start: the per-candidate score map is independent of the
         # output factor's basis, which differs between folds.
@@ -381,7 +381,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         # sum_i b_i k(x_i, x) over the views of candidate c is k_L(x) P^T P sum_i b_i k_L(x_i).
         per_candidate = np.zeros((len(codes), len(self.candidates_)))
         per_candidate[np.arange(len(codes)), codes] = beta
-        sums = transposed_product(landmarks.rows, per_candidate)
+        sums = landmarks.transposed_product(per_candidate)
         P = landmarks.projection
         self.landmarks_ = landmarks.landmarks
         self.landmark_coef_ = P.T @ (P @ sums)
@@ -404,23 +404,23 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         weights = coef @ self._embedding(2.0 * self.candidates_ - 1.0)
         return self.landmarks_, weights, coef @ self.candidate_gram_ if user_kernel else None
 
-    def _raw_and_scores(self, X: np.ndarray, kernel_rows=None):
+    def _raw_and_scores(self, X: np.ndarray, landmark_kernel=None):
         """raw(x) (P1 eq. 1, (n, T), with bias_) and, for a user output kernel, the joint
         scores f(x, c) = sum_i b_i Ky(y_i, c) k(x_i, x) of the candidates ((n, n_candidates);
         None for the linear kernel, whose scores follow from raw). Kernels against the
-        support vectors (or landmarks), in row blocks; kernel_rows: those kernels already
-        computed (the primal route's training rows against its landmarks; X may then be
+        support vectors (or landmarks), in row blocks; landmark_kernel: those kernels already
+        computed (a LandmarkKernel of the primal route's training rows; X may then be
         None)."""
         inputs, weights, candidate_weights = self._expansion()
-        n = len(X) if kernel_rows is None else len(kernel_rows)
+        n = len(X) if landmark_kernel is None else len(landmark_kernel)
         raw = np.empty((n, self.n_labels_))
         joint = None
         if candidate_weights is not None:
             joint = np.empty((n, len(self.candidates_)))
         blocks = (
             kernel_blocks(X, inputs, degree=self.degree_, coef0=self.coef0)
-            if kernel_rows is None
-            else ((rows, kernel_rows[rows]) for rows in row_blocks(n))
+            if landmark_kernel is None
+            else landmark_kernel.blocks()
         )
         for rows, block in blocks:
             raw[rows] = block @ weights
@@ -479,7 +479,7 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
                 fold = landmarks.take(train)
                 model._fit_model(None, Y[train], in_sample=False, landmarks=fold, start=start)
                 del fold
-                raw[test], joint = model._raw_and_scores(None, landmarks.rows[test])
+                raw[test], joint = model._raw_and_scores(None, landmarks.take(test))
             inferred[test] = model._decode(raw[test], joint)
         # This model's own fit (on all samples) is made after; only the calibration or the
         # threshold come from the folds.

@@ -23,42 +23,57 @@ from .kernels import kernel_blocks, normalized_polynomial_kernel
 EIGENVALUE_FLOOR = 1e-10
 
 
+#: Rows per block of every pass over the landmark kernel (about 8 MB of float32 at 1,000
+#: landmarks: in cache while margins and gradient are computed from it; float64 weights
+#: meet one converted block at a time, never a float64 copy of the whole).
+BLOCK_ROWS = 2048
+
+
 @dataclass(frozen=True)
 class LandmarkKernel:
     """The kernel of training rows against landmarks, and the map to Nystroem features.
 
     landmarks : (m, d) L1-normalised landmark inputs.
-    rows : (n, m) float32, k(x_i, l_j) of each training row.
-    projection : (k, m), P with φ(x) = P k_L(x) (k <= m: the rank kept).
+    rows : (N, m) float32, k(x_i, l_j) of each training row.
+    projection : (k, m), P with phi(x) = P k_L(x) (k <= m: the rank kept).
+    index : the rows of `rows` this kernel stands for (None: all), so that a held-out fold
+        is a view of the whole fit's kernel, not a copy (1.3 GB at 200,000 views, m = 2,000).
     """
 
     landmarks: np.ndarray
     rows: np.ndarray
     projection: np.ndarray
+    index: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.rows) if self.index is None else len(self.index)
 
     def take(self, index) -> LandmarkKernel:
-        """The same landmarks and map for a subset of the rows (a held-out fold's training
-        part): the landmarks are a feature map chosen without labels, so the folds share it."""
-        return LandmarkKernel(self.landmarks, self.rows[index], self.projection)
+        """The same landmarks and map for a subset of the rows (a held-out fold's part): the
+        landmarks are a feature map chosen without labels, so the folds share it."""
+        index = np.asarray(index)
+        whole = index if self.index is None else self.index[index]
+        return LandmarkKernel(self.landmarks, self.rows, self.projection, whole)
 
+    def blocks(self):
+        """(slice of this kernel's rows, their (b, m) float32 kernel) in blocks."""
+        for start in range(0, len(self), BLOCK_ROWS):
+            rows = slice(start, min(start + BLOCK_ROWS, len(self)))
+            yield rows, self.rows[rows] if self.index is None else self.rows[self.index[rows]]
 
-#: Rows per block when the float32 landmark kernel meets float64 weights (each block is
-#: converted on its own: converting all of it would double the largest array).
-_BLOCK_ROWS = 4096
+    def gather(self, which=None) -> np.ndarray:
+        """The (len, m) kernel of the rows `which` (a mask or indices; None: all) as an array
+        (no copy for all rows of an unindexed kernel)."""
+        if which is None:
+            return self.rows if self.index is None else self.rows[self.index]
+        return self.rows[which] if self.index is None else self.rows[self.index[which]]
 
-
-def row_blocks(n_rows: int):
-    """Row slices of the blocks the landmark kernel is processed in."""
-    for start in range(0, n_rows, _BLOCK_ROWS):
-        yield slice(start, min(start + _BLOCK_ROWS, n_rows))
-
-
-def transposed_product(rows: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """rows.T @ weights in float64, (m, c), for float32 rows (n, m) and weights (n, c)."""
-    total = np.zeros((rows.shape[1], weights.shape[1]))
-    for block in row_blocks(len(rows)):
-        total += rows[block].T.astype(np.float64) @ weights[block]
-    return total
+    def transposed_product(self, weights: np.ndarray) -> np.ndarray:
+        """kernel.T @ weights in float64, (m, c), for weights (len, c)."""
+        total = np.zeros((self.rows.shape[1], weights.shape[1]))
+        for rows, block in self.blocks():
+            total += block.T.astype(np.float64) @ weights[rows]
+        return total
 
 
 def landmark_kernel(
