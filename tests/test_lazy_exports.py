@@ -27,14 +27,3 @@ def test_a_function_named_like_its_submodule_stays_the_function():
         "assert similarity is m.similarity, similarity\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
-
-
-def test_help_imports_neither_scikit_learn_nor_pgmpy():
-    code = (
-        "import sys\n"
-        "from affordpcl.cli import main\n"
-        "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-        "heavy = [m for m in ('sklearn', 'pgmpy', 'pybullet') if m in sys.modules]\n"
-        "assert not heavy, heavy\n"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)

@@ -11,20 +11,13 @@ from tokenize import TokenError
 
 import numpy as np
 
+from ._paths import require_regular_file
+
 # A member of an .npz may be deflated, so its declared size, not the file's, is what reading it
 # takes. Deflate unpacks at most 1032 bytes per byte: a member declaring more than this ratio (a
 # real cloud or model compresses far less) is refused, unless it is small anyway.
 NPZ_MAX_RATIO = 100
 NPZ_SMALL_BYTES = 64 << 20
-
-
-def require_regular_file(path) -> None:
-    """Refuse what is not a regular file before opening it: reading a named pipe waits for a
-    writer that may never come, and a device such as /dev/zero never ends."""
-    if not os.path.isfile(path):
-        raise ValueError(
-            f"'{os.fsdecode(path)}' is not a regular file (a directory, pipe or device)"
-        )
 
 
 def read_small_text(path, *, limit: int, what: str, encoding: str = "utf-8") -> str:

@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .choices import BUILTIN  # light: the CLI offers it
+
 __all__ = [
     "BUILTIN",
     "AffordanceModel",
@@ -45,7 +47,6 @@ __all__ = [
     "load_affordance_model",
 ]
 
-BUILTIN = "builtin"
 #: Bump when `fit_views` or the built-in model's recipe changes what is trained.
 RECIPE_VERSION = 5
 BUILTIN_OBJECTS_PER_FAMILY = 6

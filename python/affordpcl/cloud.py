@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _core
-from ._files import read_npy, read_npz, require_regular_file
+from ._files import read_npy, read_npz
+from ._paths import cloud_suffix, require_regular_file, suffix
 from ._validation import as_colors, as_points
 
 
@@ -53,10 +53,6 @@ class Cloud:
         return None if self.colors is None else self.colors.reshape(-1, 3)
 
 
-def _suffix(path: str) -> str:
-    return os.path.splitext(path)[1].lower()
-
-
 def load_cloud(path: str | os.PathLike) -> Cloud:
     """Read a cloud from `.pcd`, `.ply`, `.npy` or `.npz`.
 
@@ -71,26 +67,19 @@ def load_cloud(path: str | os.PathLike) -> Cloud:
     anything is allocated.
     """
     path = os.fspath(path)
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"no such cloud file: '{os.fsdecode(path)}'")
-    if os.path.isdir(path):
-        raise IsADirectoryError(f"'{os.fsdecode(path)}' is a directory, not a cloud file")
-    require_regular_file(path)
-    suffix = _suffix(os.fsdecode(path))
-    if suffix == ".pcd":
-        points, colors = _core.load_pcd(os.fsencode(path))
-    elif suffix == ".ply":
-        points, colors = _core.load_ply(os.fsencode(path))
-    elif suffix == ".npy":
+    kind = cloud_suffix(path)
+    if kind in (".pcd", ".ply"):
+        # Imported here: PCL's libraries take 0.1-0.2 s to load, which a refused file and
+        # the .npy/.npz formats do not need.
+        from . import _core
+
+        read = _core.load_pcd if kind == ".pcd" else _core.load_ply
+        points, colors = read(os.fsencode(path))
+    elif kind == ".npy":
         points, colors = read_npy(path), None
-    elif suffix == ".npz":
+    else:
         arrays = read_npz(path, required=("points",), optional=("colors",))
         points, colors = arrays["points"], arrays.get("colors")
-    else:
-        raise ValueError(
-            f"unknown cloud format '{suffix}' of '{os.fsdecode(path)}'"
-            " (expected .pcd, .ply, .npy, .npz)"
-        )
     try:
         return Cloud(points, colors)
     except (TypeError, ValueError) as error:
@@ -105,18 +94,19 @@ def save_cloud(path: str | os.PathLike, cloud: Cloud, *, binary: bool = True) ->
             " (wrap arrays in Cloud(points, colors))"
         )
     path = os.fspath(path)
-    suffix = _suffix(os.fsdecode(path))
-    if suffix == ".pcd":
-        _core.save_pcd(os.fsencode(path), cloud.points, cloud.colors, binary)
-    elif suffix == ".ply":
-        _core.save_ply(os.fsencode(path), cloud.points, cloud.colors, binary)
-    elif suffix == ".npz":
+    kind = suffix(path)
+    if kind in (".pcd", ".ply"):
+        from . import _core  # here: see load_cloud
+
+        write = _core.save_pcd if kind == ".pcd" else _core.save_ply
+        write(os.fsencode(path), cloud.points, cloud.colors, binary)
+    elif kind == ".npz":
         arrays = {"points": cloud.points}
         if cloud.colors is not None:
             arrays["colors"] = cloud.colors
         np.savez(os.fsdecode(path), **arrays)
     else:
-        raise ValueError(f"cannot write '{suffix}' clouds (use .pcd, .ply or .npz)")
+        raise ValueError(f"cannot write '{kind}' clouds (use .pcd, .ply or .npz)")
 
 
 # Images of more pixels than this (8K x 8K) are no depth camera's: refused before decoding.

@@ -20,13 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .choices import KITCHEN_TASK
+
 __all__ = ["KitchenJob", "execute_choice", "run_kitchen_job", "world_points"]
 
 #: The built-in corpus the scene's objects come from: the model is trained on seed 0.
 SCENE_CORPUS_SEED = 1
 SCENE_OBJECTS_PER_FAMILY = 2
 #: The task, the kind its scene lacks, and a kind one of whose objects is always on the table.
-TASK, MISSING_KIND = "cube-into-bowl", "bowl"
+TASK, MISSING_KIND = KITCHEN_TASK, "bowl"
 CONTAINER_KINDS = ("pot", "mug", "cup", "pan", "wok", "pitcher", "glass")
 
 

@@ -31,6 +31,7 @@ from ._validation import (
     require_finite_points,
     vector3,
 )
+from .choices import DEFAULT_DESCRIPTOR, DESCRIPTOR_KINDS  # light: the CLI offers them
 from .plausibility import SEGMENTATION_RULE, ObjectRule
 
 __all__ = [
@@ -494,16 +495,6 @@ def esf_descriptor(points, indices=None, *, seed: int = 0) -> np.ndarray:
         raise ValueError(f"ESF needs at least {ESF_MIN_POINTS} finite points, got {n}")
     seed = count("seed", seed, minimum=0, maximum=2**64 - 1)
     return _core.esf_descriptor(points, subset, seed)
-
-
-#: The descriptors a model can be trained on, by name, and their lengths.
-DESCRIPTOR_KINDS = {"relations": 144, "relations_convexity": 288, "esf": 640}
-#: The descriptor views and models use unless told otherwise. The convexity split
-#: tells a ball seen from outside from a bowl seen from inside, and lifted the mean
-#: per-affordance AUC of the built-in -> real-mesh transfer at an unchanged S
-#: (docs/decisions.md, "The default descriptor is the convexity-split histogram
-#: (288-D)"; benchmarks/README.md, "Transfer to real meshes").
-DEFAULT_DESCRIPTOR = "relations_convexity"
 
 
 def describe_as(points, kind: str, *, seed: int = 0) -> np.ndarray:

@@ -31,9 +31,11 @@ The rule (docs/architecture.md, "Plausible objects"), in the order checked:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-import numpy as np
+# numpy is imported in the functions that use it: the command line's parsers read
+# SEGMENTATION_RULE's bounds, and `affordpcl --help` should not wait for numpy.
 
 __all__ = ["SEGMENTATION_RULE", "ObjectRule"]
 
@@ -86,7 +88,7 @@ class ObjectRule:
             value = getattr(self, name)
             if value is None and name == "max_support_gap":
                 continue
-            if not np.isfinite(value) or value < 0:
+            if not math.isfinite(value) or value < 0:
                 raise ValueError(f"{name} must be a finite length >= 0, got {value!r}")
         if self.min_size >= self.max_size:
             raise ValueError(f"min_size ({self.min_size}) must be below max_size ({self.max_size})")
@@ -109,12 +111,16 @@ class ObjectRule:
         return None if support is None else self._support_reason(obj.points, support)
 
     def _touches_border(self, indices, image_shape) -> bool:
+        import numpy as np
+
         height, width = image_shape
         rows, cols = np.divmod(np.asarray(indices), width)
         m = self.border_margin
         return bool(np.any((rows < m) | (rows >= height - m) | (cols < m) | (cols >= width - m)))
 
     def _support_reason(self, points, plane) -> str | None:
+        import numpy as np
+
         heights = np.asarray(points, dtype=np.float64) @ plane[:3] + plane[3]
         lowest = float(np.quantile(heights, _LOWEST_QUANTILE))
         if np.median(heights) < 0:
@@ -139,6 +145,8 @@ def _support_plane(planes):
     inliers; None without planes."""
     if not planes:
         return None
+    import numpy as np
+
     plane = max(planes, key=lambda p: len(p.inliers))
     coefficients = np.asarray(plane.coefficients, dtype=np.float64)
     coefficients = coefficients / np.linalg.norm(coefficients[:3])

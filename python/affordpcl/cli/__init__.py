@@ -25,6 +25,7 @@ from . import (
     segment,
     train,
 )
+from ._quiet import quiet_imports
 
 # The order of `affordpcl --help`: the main job first.
 VERBS = (
@@ -57,7 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args)
+        with quiet_imports():  # no pybullet banner before a one-line error
+            return args.run(args)
     except (ValueError, TypeError, OSError) as error:
         print(f"affordpcl {args.verb}: error: {error}", file=sys.stderr)
         return 2

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import sys
 
-import numpy as np
-
+from .._paths import cloud_suffix
 from ..plausibility import SEGMENTATION_RULE
 
 METHODS = ("supervoxel", "euclidean", "organized")
@@ -121,9 +121,8 @@ def add_input(parser: argparse.ArgumentParser) -> None:
 
 
 def load_input(args):
-    """(name for messages, Cloud) of the options add_input defined."""
-    from ..cloud import load_cloud, load_rgbd
-
+    """(name for messages, Cloud) of the options add_input defined. The options and the file
+    are checked before the readers (numpy, the C++ core) are imported: a refusal is immediate."""
     frame_options = [
         f"--{name.replace('_', '-')}"
         for name in ("rgb", "intrinsics", "depth_scale")
@@ -134,6 +133,9 @@ def load_input(args):
             raise ValueError("give a cloud file or --depth IMAGE --intrinsics FX,FY,CX,CY")
         if frame_options:
             raise ValueError(f"{frame_options[0]} goes with --depth, not with a cloud file")
+        cloud_suffix(args.cloud)
+        from ..cloud import load_cloud
+
         return args.cloud, load_cloud(args.cloud)
     if args.cloud is not None:
         raise ValueError("give a cloud file or --depth, not both")
@@ -146,6 +148,8 @@ def load_input(args):
     if len(intrinsics) != 4:
         raise ValueError(f"--intrinsics must be four numbers FX,FY,CX,CY, got '{args.intrinsics}'")
     scale = {} if args.depth_scale is None else {"depth_scale": args.depth_scale}
+    from ..cloud import load_rgbd
+
     return args.depth, load_rgbd(args.depth, args.rgb, intrinsics=intrinsics, **scale)
 
 
@@ -245,7 +249,7 @@ def segmentation_json(segmentation) -> dict:
                 "n_texlets": obj.n_texlets,
                 "descriptor": None
                 if obj.descriptor is None
-                else [None if not np.isfinite(v) else float(v) for v in obj.descriptor],
+                else [float(v) if math.isfinite(v) else None for v in obj.descriptor],
             }
             for obj in segmentation.objects
         ],

@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from ..affordance_model import BUILTIN
-from ..perception import DEFAULT_DESCRIPTOR, DESCRIPTOR_KINDS
+from ..choices import BUILTIN, DEFAULT_DESCRIPTOR, DESCRIPTOR_KINDS
 
 
 def jobs(text: str) -> int:

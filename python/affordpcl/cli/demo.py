@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from ..kitchen_job import TASK
+from ..choices import KITCHEN_TASK as TASK
 from ._affordances import add_decision, decision_options
 from ._common import add_common, add_pipeline, pipeline_kwargs, print_table, write_json
 from ._learning import add_jobs

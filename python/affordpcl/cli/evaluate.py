@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from ._common import add_common, write_json
 from ._learning import (
     add_hyper_parameters,
@@ -200,7 +198,7 @@ def _check_arguments(args) -> float:
 def _corpora(args) -> tuple:
     """({name: training corpus}, test corpus or None), training objects that are also test
     objects left out."""
-    from ..affordance_model import BUILTIN
+    from ..choices import BUILTIN
 
     train_corpora = load_corpora(args.train_corpus or [BUILTIN], args)
     if not args.test_corpus:
@@ -228,6 +226,8 @@ def _payload(args, results, primary, train_names, min_confidence, metric) -> dic
 
 
 def _summary(name: str, result) -> str:
+    import numpy as np
+
     categories = result.category_similarity
     return (
         f"{name}: mean object similarity {result.mean_similarity:.3f} (mean over "

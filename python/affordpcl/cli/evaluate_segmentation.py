@@ -9,7 +9,7 @@ from ._learning import check_positive
 
 
 def add_parser(verbs) -> None:
-    from ..evaluate.segmentation import TRUTH_CONVENTIONS
+    from ..choices import TRUTH_CONVENTIONS
 
     evaluate = verbs.add_parser(
         "evaluate-segmentation",

@@ -45,12 +45,14 @@ def add_parser(verbs) -> None:
 
 
 def run(args) -> int:
+    if not 0 <= args.threshold < 1:
+        raise ValueError(f"--threshold must be in [0, 1), got {args.threshold}")
+    # The cloud first: before the model, which may take minutes to train, and before the
+    # imports, so that a refused file is told at once.
+    name, cloud = load_input(args)
     from ..affordance_model import load_affordance_model
     from ..perception import segment_objects
 
-    if not 0 <= args.threshold < 1:
-        raise ValueError(f"--threshold must be in [0, 1), got {args.threshold}")
-    name, cloud = load_input(args)  # before the model, which may take minutes to train
     model = load_affordance_model(args.model, n_jobs=args.jobs, progress=not args.no_progress)
     # No descriptors here: the model computes its own kind from each object's points.
     segmentation = segment_objects(cloud, describe=False, **pipeline_kwargs(args))

@@ -32,9 +32,9 @@ def add_parser(verbs) -> None:
 
 
 def run(args) -> int:
+    name, cloud = load_input(args)  # first: a refused file need not wait for the C++ core
     from ..perception import segment_objects
 
-    name, cloud = load_input(args)
     segmentation = segment_objects(cloud, **pipeline_kwargs(args))
     print(
         f"{name}: {len(cloud)} points, {len(segmentation.planes)} planes removed, "

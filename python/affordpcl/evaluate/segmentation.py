@@ -14,12 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import choice, count, fraction
-
-# What the raw label values of a labelled data set mean.
-TRUTH_CONVENTIONS = {
-    "mosd": "0: no depth (not scored); 1-9: the table; 10k + j: part j of object k - 1",
-    "plain": "0: unlabelled or background; every other value: one part",
-}
+from ..choices import TRUTH_CONVENTIONS  # light: the CLI offers them
 
 
 def _labels(array, name: str) -> np.ndarray:
