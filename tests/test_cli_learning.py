@@ -474,3 +474,20 @@ def test_an_esf_model_predicts_from_esf_descriptors(corpora, tmp_path):
     assert main(["predict", str(model), str(cloud), "--json", str(out)]) == 0
     found = json.loads(out.read_text())["objects"][0]  # the largest segment
     assert found["confidence"] is not None and max(found["confidence"].values()) > 0
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="-j 2 needs two cores")
+def test_evaluate_gives_identical_results_with_one_and_two_jobs(corpora, tmp_path):
+    """Byte-identical JSON from -j 1 and -j 2, views rendered afresh by each (separate caches):
+    OpenBLAS's sums depend on its thread count, which joblib's workers lower (issue 12)."""
+    train, test, _ = corpora
+    outputs = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"j{jobs}.json"
+        arguments = ["--train-corpus", str(train), "--test-corpus", str(test)]
+        arguments += ["--test-leave-one-out", "--runs", "2", "--views-per-object", "12"]
+        arguments += ["--per-affordance", "20", "--json", str(out), "-j", jobs]
+        arguments += ["--cache-dir", str(tmp_path / f"cache{jobs}"), "--no-progress"]
+        assert main(["evaluate", *arguments]) == 0
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1]

@@ -14,6 +14,10 @@ Design decisions:
 * Seeds of all (fold, run) draws come from one `SeedSequence(seed)` before any
   work starts, so results do not depend on `n_jobs` or on the order joblib
   finishes the jobs in.
+* Every fit and prediction runs with one BLAS thread, in this process (`n_jobs=1`)
+  as in a worker: OpenBLAS orders a product's sums by its thread count, and joblib
+  gives each worker cores // n_jobs threads, so `-j 1` and `-j 2` once differed in
+  the last bit of 36 of 2661 values. With one thread they are identical.
 * The estimator is anything with `fit(X, Y)` and `predict_confidence(X)`
   returning (n, T) scores in [0, 1], and optionally `predict_scores(X)`
   (presence scores, which the per-affordance ROC ranks; without it the
@@ -31,6 +35,7 @@ from collections.abc import Mapping
 import numpy as np
 from joblib import Parallel, delayed
 from sklearn.base import clone
+from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
 from ..corpus.view_set import ViewSet
@@ -72,20 +77,22 @@ def _fit_predict(factory, train, rows, X_test, min_confidence) -> np.ndarray:
     """Fit on the views `rows` of `train` (a ViewSet), predict X_test: (2, n, T), the
     confidences (below `min_confidence` set to 0) and the presence scores. The whole
     training set and indices are passed rather than a copy of the draw: joblib
-    memory-maps large arrays once instead of pickling thousands of draws."""
-    model = factory()
-    model.fit(train.X[rows], train.Y[rows])
+    memory-maps large arrays once instead of pickling thousands of draws. One BLAS thread:
+    see the module docstring."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        model = factory()
+        model.fit(train.X[rows], train.Y[rows])
+        confidences = np.asarray(model.predict_confidence(X_test), dtype=np.float64)
+        scores = (
+            confidences
+            if not hasattr(model, "predict_scores")
+            else np.asarray(model.predict_scores(X_test), dtype=np.float64)
+        )
     expected = (len(X_test), train.Y.shape[1])
-    confidences = np.asarray(model.predict_confidence(X_test), dtype=np.float64)
     if confidences.shape != expected:
         raise ValueError(
             f"predict_confidence returned shape {confidences.shape}, expected {expected}"
         )
-    scores = (
-        confidences
-        if not hasattr(model, "predict_scores")
-        else np.asarray(model.predict_scores(X_test), dtype=np.float64)
-    )
     if scores.shape != expected:
         raise ValueError(f"predict_scores returned shape {scores.shape}, expected {expected}")
     return np.stack([np.where(confidences >= min_confidence, confidences, 0.0), scores])
