@@ -9,22 +9,32 @@ SOURCES := $(shell find cpp bindings python -type f -not -name '*.pyc') CMakeLis
 # --no-build-isolation and a fixed build dir keep rebuilds incremental; the same
 # build dir also holds the C++ tests that `make test` runs with ctest.
 PIP_BUILD := --no-build-isolation -C build-dir=$(BUILD) -C cmake.define.AFFORDPCL_BUILD_TESTS=ON
+# Each step of `make install` announces itself with the time ("==> 21:40:02 ..."), so that a
+# log shows where it is and how long each step took. The long step, compiling the C++ core,
+# runs pip -v: its log is pip's one line per package plus CMake's configuration and one
+# Ninja line per compiled file ("[12/40] Building CXX object ...").
+step = @printf '==> %s %s\n' "$$(date +%H:%M:%S)" "$(1)"
 
 .PHONY: install demo test ctest pytest lint bench clean
 install: $(VENV)/.installed
 
 $(VENV)/.system-deps: scripts/install-system-deps.sh
+	$(call step,Debian packages the C++ core builds against (scripts/install-system-deps.sh))
 	bash scripts/install-system-deps.sh
 	@mkdir -p $(VENV) && touch $@
 
 $(VENV)/bin/python:
+	$(call step,virtual environment $(VENV)/)
 	python3 -m venv $(VENV)
 
 $(VENV)/.installed: $(VENV)/bin/python $(VENV)/.system-deps $(SOURCES)
-	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
-	$(PY) -m pip install -q $(PIP_BUILD) ".[test]"
+	$(call step,pip and the build tools (scikit-build-core pybind11 cmake ninja))
+	$(PY) -m pip install --upgrade pip
+	$(PY) -m pip install "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
+	$(call step,affordpcl: its dependencies then the C++ core (compiling takes minutes))
+	$(PY) -m pip install -v $(PIP_BUILD) ".[test]"
 	touch $@
+	$(call step,installed: $(VENV)/bin/affordpcl)
 
 demo: install
 	$(VENV)/bin/affordpcl demo
@@ -44,7 +54,8 @@ lint: install
 test: lint ctest pytest
 
 bench: install
-	$(PY) -m pip install -q $(PIP_BUILD) ".[test,bench]"
+	$(call step,the benchmarks' extra dependencies (Open3D))
+	$(PY) -m pip install $(PIP_BUILD) ".[test,bench]"
 	$(PY) benchmarks/perception.py
 
 clean:
