@@ -15,9 +15,7 @@ Design decisions:
   work starts, so results do not depend on `n_jobs` or on the order joblib
   finishes the jobs in.
 * Every fit and prediction runs with one BLAS thread, in this process (`n_jobs=1`)
-  as in a worker: OpenBLAS orders a product's sums by its thread count, and joblib
-  gives each worker cores // n_jobs threads, so `-j 1` and `-j 2` once differed in
-  the last bit of 36 of 2661 values. With one thread they are identical.
+  as in a worker (`_jobs.run_jobs`), so results are identical for any `n_jobs`.
 * The estimator is anything with `fit(X, Y)` and `predict_confidence(X)`
   returning (n, T) scores in [0, 1], and optionally `predict_scores(X)`
   (presence scores, which the per-affordance ROC ranks; without it the
@@ -33,13 +31,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from joblib import Parallel, delayed
+from joblib import delayed
 from sklearn.base import clone
-from threadpoolctl import threadpool_limits
-from tqdm.auto import tqdm
 
 from ..corpus.view_set import ViewSet
 from ..learn.selection import balanced_draw
+from ._jobs import run_jobs
 from .results import EvaluationResult, label_profiles
 from .roc import DEFAULT_THRESHOLDS
 
@@ -77,22 +74,20 @@ def _fit_predict(factory, train, rows, X_test, min_confidence) -> np.ndarray:
     """Fit on the views `rows` of `train` (a ViewSet), predict X_test: (2, n, T), the
     confidences (below `min_confidence` set to 0) and the presence scores. The whole
     training set and indices are passed rather than a copy of the draw: joblib
-    memory-maps large arrays once instead of pickling thousands of draws. One BLAS thread:
-    see the module docstring."""
-    with threadpool_limits(limits=1, user_api="blas"):
-        model = factory()
-        model.fit(train.X[rows], train.Y[rows])
-        confidences = np.asarray(model.predict_confidence(X_test), dtype=np.float64)
-        scores = (
-            confidences
-            if not hasattr(model, "predict_scores")
-            else np.asarray(model.predict_scores(X_test), dtype=np.float64)
-        )
+    memory-maps large arrays once instead of pickling thousands of draws."""
+    model = factory()
+    model.fit(train.X[rows], train.Y[rows])
     expected = (len(X_test), train.Y.shape[1])
+    confidences = np.asarray(model.predict_confidence(X_test), dtype=np.float64)
     if confidences.shape != expected:
         raise ValueError(
             f"predict_confidence returned shape {confidences.shape}, expected {expected}"
         )
+    scores = (
+        confidences
+        if not hasattr(model, "predict_scores")
+        else np.asarray(model.predict_scores(X_test), dtype=np.float64)
+    )
     if scores.shape != expected:
         raise ValueError(f"predict_scores returned shape {scores.shape}, expected {expected}")
     return np.stack([np.where(confidences >= min_confidence, confidences, 0.0), scores])
@@ -106,13 +101,6 @@ def _check_protocol(runs, per_affordance, negative_rate, min_confidence):
     if negative_rate not in ("fdr", "fallout"):
         raise ValueError(f"negative_rate must be 'fdr' or 'fallout', got {negative_rate!r}")
     balanced_draw(np.zeros((1, 1), dtype=np.uint8), per_affordance=per_affordance)  # validates
-
-
-def _run_jobs(jobs, total, n_jobs, progress, description):
-    """Results of the `total` delayed calls `jobs` (an iterable, consumed lazily) in order,
-    with a progress bar."""
-    results = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    return list(tqdm(results, total=total, desc=description, disable=not progress, leave=False))
 
 
 def train_test(
@@ -166,7 +154,7 @@ def train_test(
     draws = [balanced_draw(train_v.Y, per_affordance=per_affordance, seed=int(s)) for s in seeds]
     jobs = (delayed(_fit_predict)(factory, train_v, d, test_v.X, min_confidence) for d in draws)
     confidences, scores = np.array(
-        _run_jobs(jobs, runs, n_jobs, progress, f"{name}: runs")
+        run_jobs(jobs, total=runs, n_jobs=n_jobs, progress=progress, description=f"{name}: runs")
     ).swapaxes(0, 1)
     return EvaluationResult(
         name,
@@ -240,7 +228,13 @@ def leave_one_object_out(
         delayed(_fit_predict)(factory, v, drawn, v.X[v.groups == obj], min_confidence)
         for obj, _, drawn in folds
     )
-    predictions = _run_jobs(jobs, len(folds), n_jobs, progress, f"{name}: folds x runs")
+    predictions = run_jobs(
+        jobs,
+        total=len(folds),
+        n_jobs=n_jobs,
+        progress=progress,
+        description=f"{name}: folds x runs",
+    )
     confidences, scores = np.zeros((2, runs) + v.Y.shape)
     for (obj, run, _), predicted in zip(folds, predictions):
         confidences[run, v.groups == obj], scores[run, v.groups == obj] = predicted

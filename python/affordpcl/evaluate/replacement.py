@@ -320,10 +320,10 @@ def evaluate_replacement(
     n_jobs : int, default 1; scenes in parallel (joblib processes).
     replace_options : dict of `find_replacements` options (threshold, min_similarity).
     """
-    from joblib import Parallel, delayed
-    from tqdm.auto import tqdm
+    from joblib import delayed
 
     from ..affordance_model import AffordanceModel, load_affordance_model
+    from ._jobs import run_jobs
 
     if isinstance(scenes, bool) or int(scenes) != scenes or scenes < 1:
         raise ValueError(f"scenes must be a positive integer, got {scenes!r}")
@@ -346,11 +346,14 @@ def evaluate_replacement(
             )
             for i, s in enumerate(seeds)
         ]
-    results = Parallel(n_jobs=n_jobs, return_as="generator")(jobs)
-    outcomes = list(
-        tqdm(
-            results, total=len(jobs), desc="replacement scenes", unit="scene", disable=not progress
-        )
+    outcomes = run_jobs(  # one BLAS thread per scene: the same outcomes for any n_jobs
+        jobs,
+        total=len(jobs),
+        n_jobs=n_jobs,
+        progress=progress,
+        description="replacement scenes",
+        unit="scene",
+        leave=True,
     )
     return ReplacementEvaluation(
         tuple(outcomes),
