@@ -62,6 +62,21 @@ def test_a_refused_file_imports_no_heavy_module(argv, tmp_path):
     assert _imported_heavy([a.format(tmp=tmp_path) for a in argv]) == (2, [])
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["explore", "--scenario", "objects", "--interactions", "2", "--out", "{tmp}/no/log.csv"],
+        ["segment", "{tmp}/scene.pcd", "--json", "{tmp}"],
+        ["train", "--corpus", "builtin", "--out", "{tmp}/no/model.npz"],
+    ],
+    ids=lambda argv: " ".join(argv).replace("{tmp}/", ""),
+)
+def test_an_output_file_that_cannot_be_written_is_refused_before_any_work(argv, tmp_path):
+    """explore once ran its interactions, and then failed to write the log."""
+    (tmp_path / "scene.pcd").write_text("a cloud file would be read, importing numpy\n")
+    assert _imported_heavy([a.format(tmp=tmp_path) for a in argv]) == (2, [])
+
+
 # Bad input to the verbs that import pybullet (through affordpcl.robot or affordpcl.sim)
 # before they can tell the input is bad, and the start of the error they must print.
 PYBULLET_VERBS = [

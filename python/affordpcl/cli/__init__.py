@@ -25,6 +25,7 @@ from . import (
     segment,
     train,
 )
+from ._common import check_output_files
 from ._quiet import quiet_imports
 
 # The order of `affordpcl --help`: the main job first.
@@ -58,6 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        check_output_files(args)
         with quiet_imports():  # no pybullet banner before a one-line error
             return args.run(args)
     except (ValueError, TypeError, OSError) as error:

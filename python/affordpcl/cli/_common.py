@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import sys
 
 from .._paths import cloud_suffix
@@ -18,6 +19,27 @@ PLANE_METHODS = ("ransac", "organized", "none")
 def add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of every random step (default 0)")
     parser.add_argument("--json", metavar="PATH", help="also write the results as JSON to PATH")
+
+
+#: Options naming a file a verb writes when its work is done (--json of every verb, explore's
+#: and train's --out, the pictures), checked before the work starts.
+OUTPUT_FILES = ("json", "out", "png", "plot")
+
+
+def check_output_files(args) -> None:
+    """ValueError for an output file that could not be written after minutes of work: its
+    directory is missing or not writable, or the path is a directory."""
+    for name in OUTPUT_FILES:
+        path = getattr(args, name, None)
+        if path is None:
+            continue
+        directory = os.path.dirname(os.path.abspath(path))
+        if os.path.isdir(path):
+            raise ValueError(f"--{name} '{path}' is a directory, not a file")
+        if not os.path.isdir(directory):
+            raise ValueError(f"--{name} '{path}': no directory '{directory}' to write it in")
+        if not os.access(directory, os.W_OK):
+            raise ValueError(f"--{name} '{path}': the directory '{directory}' is not writable")
 
 
 def add_pipeline(parser: argparse.ArgumentParser) -> None:
