@@ -118,3 +118,23 @@ def test_the_quiet_import_keeps_stderr_and_pybullet_working():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert result.stderr == "after\npython after\n"
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["frobnicate"], "affordpcl: error: argument VERB: invalid choice: 'frobnicate'"),
+        (["segment", "x.pcd", "--voxel-size", "abc"], "affordpcl segment: error: argument --vox"),
+        (["train", "--out", "m.npz"], "affordpcl train: error: the following arguments are"),
+    ],
+    ids=lambda value: value[0] if isinstance(value, list) else "",
+)
+def test_a_refused_argument_is_one_line_with_where_to_look(argv, message):
+    """argparse printed its whole usage first (eight lines for train)."""
+    result = subprocess.run(
+        [sys.executable, "-m", "affordpcl.cli", *argv], capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 2
+    assert len(result.stderr.splitlines()) == 1, result.stderr
+    assert result.stderr.startswith(message), result.stderr
+    assert result.stderr.rstrip().endswith("--help)"), result.stderr

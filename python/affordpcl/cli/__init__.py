@@ -44,8 +44,17 @@ VERBS = (
 )
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its errors on one line, as every other error of the command line
+    (argparse prints the whole usage before the error: eight lines for `train`). The verbs'
+    parsers are of this class too (`add_subparsers` makes them of its parser's class)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="affordpcl",
         description="What is an unknown object for? Affordances from RGB-D clouds.",
     )
