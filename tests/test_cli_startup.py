@@ -54,6 +54,8 @@ def test_help_imports_no_heavy_module(argv):
         ["segment", "{tmp}/notacloud.txt"],
         ["predict", "builtin", "{tmp}/notacloud.txt"],
         ["predict", "{tmp}/notacloud.txt", "builtin"],  # swapped: 'builtin' is no cloud file
+        ["replace", "{tmp}/notacloud.txt", "--needs", "pour_into"],
+        ["plan", "--task", "cube-into-bowl", "--scene", "{tmp}/missing.pcd"],
     ],
     ids=lambda argv: " ".join(argv).replace("{tmp}/", ""),
 )

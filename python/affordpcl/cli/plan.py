@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._paths import cloud_suffix
 from ._affordances import add_decision, decision_options
 from ._common import add_common, add_pipeline, pipeline_kwargs, print_table, write_json
 from ._learning import add_jobs
@@ -152,6 +153,8 @@ def _print_replacements(plan, bodies, labels) -> None:
 
 
 def run(args) -> int:
+    if args.scene is not None:
+        cloud_suffix(args.scene)  # a refused file is told before the imports
     from .. import load_cloud
     from ..affordance_model import load_affordance_model
     from ..memory import load_memory

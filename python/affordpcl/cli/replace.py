@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._paths import cloud_suffix
 from ._affordances import add_decision, decision_options
 from ._common import add_common, add_pipeline, pipeline_kwargs, print_table, write_json
 from ._learning import add_jobs
@@ -49,6 +50,7 @@ def _needs(args):
 
 
 def run(args) -> int:
+    cloud_suffix(args.cloud)  # a refused file is told before the imports
     from .. import load_cloud
     from ..affordance_model import load_affordance_model
     from ..replacement import find_replacements
