@@ -20,9 +20,15 @@ QUIET_MODULES = ("pybullet",)
 
 @contextlib.contextmanager
 def stderr_silenced():
-    """File descriptor 2 on /dev/null inside the block, restored after it even on errors."""
-    sys.stderr.flush()
-    saved = os.dup(2)
+    """File descriptor 2 on /dev/null inside the block, restored after it even on errors
+    (left as it is when there is none: a process started with stderr closed)."""
+    if sys.stderr is not None:  # None when the process was started without a stderr
+        sys.stderr.flush()
+    try:
+        saved = os.dup(2)
+    except OSError:
+        yield
+        return
     try:
         null = os.open(os.devnull, os.O_WRONLY)
         try:
