@@ -476,7 +476,10 @@ def test_an_esf_model_predicts_from_esf_descriptors(corpora, tmp_path):
     assert found["confidence"] is not None and max(found["confidence"].values()) > 0
 
 
-@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="-j 2 needs two cores")
+@pytest.mark.skipif(
+    len(os.sched_getaffinity(0)) < 2 if hasattr(os, "sched_getaffinity") else os.cpu_count() < 2,
+    reason="-j 2 is capped at the cores available, and one core makes it -j 1",
+)
 def test_evaluate_gives_identical_results_with_one_and_two_jobs(corpora, tmp_path):
     """Byte-identical JSON from -j 1 and -j 2, views rendered afresh by each (separate caches):
     OpenBLAS's sums depend on its thread count, which joblib's workers lower (issue 12)."""
