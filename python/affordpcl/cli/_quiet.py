@@ -56,6 +56,9 @@ class _QuietLoader(importlib.abc.Loader):
         with stderr_silenced():
             self._loader.exec_module(module)
 
+    def __getattr__(self, name):  # anything else a loader offers (get_filename, ...)
+        return getattr(self._loader, name)
+
 
 class QuietImports(importlib.abc.MetaPathFinder):
     """Meta path finder: the modules of QUIET_MODULES, found as usual, loaded quietly."""
