@@ -4,7 +4,9 @@ each with one BLAS thread, so that results do not depend on `n_jobs`.
 OpenBLAS orders a product's sums by its thread count, and joblib gives each worker process
 cores // n_jobs threads while `n_jobs=1` runs the jobs here with every core's: `evaluate -j 1`
 and `-j 2` once differed in the last bit of some confidences (issue 12). One thread per job
-makes them identical, and costs nothing when the jobs are what runs in parallel.
+makes them identical. At `-j 1` it gives up BLAS's own threads, which did not pay here: on the
+shared 2-core machine, a JointSVM fit on 550 views and prediction of 2000 took 0.59 s with one
+thread and 1.50 s with two.
 """
 
 from __future__ import annotations
