@@ -10,7 +10,13 @@ Dask cluster whose scheduler is there, through joblib's Dask backend
 
 Results do not depend on where they ran: tasks come back in their order, and
 each runs with one BLAS / OpenMP thread (`threadpoolctl`), so that no floating-
-point reduction depends on how many threads a worker happened to have.
+point reduction depends on how many threads a worker happened to have. OpenBLAS
+orders a product's sums by its thread count, and joblib gives each worker
+cores // n_jobs threads while n_jobs=1 runs here with every core's: `evaluate
+-j 1` and `-j 2` once differed in the last bit of some confidences. At n_jobs=1
+this gives up BLAS's own threads, which did not pay here: on the shared 2-core
+machine a JointSVM fit on 550 views and the prediction of 2000 took 0.59 s with
+one thread and 1.50 s with two.
 """
 
 from __future__ import annotations

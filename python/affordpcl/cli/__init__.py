@@ -26,6 +26,8 @@ from . import (
     segment,
     train,
 )
+from ._common import check_output_files
+from ._quiet import quiet_imports
 
 # The order of `affordpcl --help`: the main job first.
 VERBS = (
@@ -43,8 +45,17 @@ VERBS = (
 )
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its errors on one line, as every other error of the command line
+    (argparse prints the whole usage before the error: eight lines for `train`). The verbs'
+    parsers are of this class too (`add_subparsers` makes them of its parser's class)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="affordpcl",
         description="What is an unknown object for? Affordances from RGB-D clouds.",
     )
@@ -58,7 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        with on_cluster(getattr(args, "scheduler", None)):
+        check_output_files(args)
+        # no pybullet banner before a one-line error
+        with quiet_imports(), on_cluster(getattr(args, "scheduler", None)):
             return args.run(args)
     except (ValueError, TypeError, OSError) as error:
         print(f"affordpcl {args.verb}: error: {error}", file=sys.stderr)

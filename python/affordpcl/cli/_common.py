@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
+import os
 import sys
 
-import numpy as np
-
+from .._paths import cloud_suffix
 from ..plausibility import SEGMENTATION_RULE
 
 METHODS = ("supervoxel", "euclidean", "organized")
@@ -18,6 +19,27 @@ PLANE_METHODS = ("ransac", "organized", "none")
 def add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of every random step (default 0)")
     parser.add_argument("--json", metavar="PATH", help="also write the results as JSON to PATH")
+
+
+#: Options naming a file a verb writes when its work is done (--json of every verb, explore's
+#: and train's --out, the pictures), checked before the work starts.
+OUTPUT_FILES = ("json", "out", "png", "plot")
+
+
+def check_output_files(args) -> None:
+    """ValueError for an output file that could not be written after minutes of work: its
+    directory is missing or not writable, or the path is a directory."""
+    for name in OUTPUT_FILES:
+        path = getattr(args, name, None)
+        if path is None:
+            continue
+        directory = os.path.dirname(os.path.abspath(path))
+        if os.path.isdir(path):
+            raise ValueError(f"--{name} '{path}' is a directory, not a file")
+        if not os.path.isdir(directory):
+            raise ValueError(f"--{name} '{path}': no directory '{directory}' to write it in")
+        if not os.access(directory, os.W_OK):
+            raise ValueError(f"--{name} '{path}': the directory '{directory}' is not writable")
 
 
 def add_pipeline(parser: argparse.ArgumentParser) -> None:
@@ -121,9 +143,8 @@ def add_input(parser: argparse.ArgumentParser) -> None:
 
 
 def load_input(args):
-    """(name for messages, Cloud) of the options add_input defined."""
-    from ..cloud import load_cloud, load_rgbd
-
+    """(name for messages, Cloud) of the options add_input defined. The options and the file
+    are checked before the readers (numpy, the C++ core) are imported: a refusal is immediate."""
     frame_options = [
         f"--{name.replace('_', '-')}"
         for name in ("rgb", "intrinsics", "depth_scale")
@@ -134,6 +155,9 @@ def load_input(args):
             raise ValueError("give a cloud file or --depth IMAGE --intrinsics FX,FY,CX,CY")
         if frame_options:
             raise ValueError(f"{frame_options[0]} goes with --depth, not with a cloud file")
+        cloud_suffix(args.cloud)
+        from ..cloud import load_cloud
+
         return args.cloud, load_cloud(args.cloud)
     if args.cloud is not None:
         raise ValueError("give a cloud file or --depth, not both")
@@ -146,6 +170,8 @@ def load_input(args):
     if len(intrinsics) != 4:
         raise ValueError(f"--intrinsics must be four numbers FX,FY,CX,CY, got '{args.intrinsics}'")
     scale = {} if args.depth_scale is None else {"depth_scale": args.depth_scale}
+    from ..cloud import load_rgbd
+
     return args.depth, load_rgbd(args.depth, args.rgb, intrinsics=intrinsics, **scale)
 
 
@@ -245,7 +271,7 @@ def segmentation_json(segmentation) -> dict:
                 "n_texlets": obj.n_texlets,
                 "descriptor": None
                 if obj.descriptor is None
-                else [None if not np.isfinite(v) else float(v) for v in obj.descriptor],
+                else [float(v) if math.isfinite(v) else None for v in obj.descriptor],
             }
             for obj in segmentation.objects
         ],

@@ -14,6 +14,9 @@ Design decisions:
 * Seeds of all (fold, run) draws come from one `SeedSequence(seed)` before any
   work starts, so results do not depend on `n_jobs` or on the order joblib
   finishes the jobs in.
+* Every fit and prediction runs with one BLAS thread, in this process (`n_jobs=1`)
+  as in a worker or on a cluster (`parallel.run_tasks`), so results are identical for any
+  `n_jobs` and wherever they ran.
 * The estimator is anything with `fit(X, Y)` and `predict_confidence(X)`
   returning (n, T) scores in [0, 1], and optionally `predict_scores(X)`
   (presence scores, which the per-affordance ROC ranks; without it the
@@ -101,14 +104,6 @@ def _check_protocol(runs, per_affordance, negative_rate, min_confidence):
     balanced_draw(np.zeros((1, 1), dtype=np.uint8), per_affordance=per_affordance)  # validates
 
 
-def _run_jobs(jobs, total, n_jobs, progress, description):
-    """Results of the `total` delayed calls `jobs` (an iterable, consumed lazily) in order,
-    with a progress bar."""
-    return run_tasks(
-        jobs, total=total, n_jobs=n_jobs, description=description, progress=progress, leave=False
-    )
-
-
 def train_test(
     train,
     test,
@@ -160,7 +155,14 @@ def train_test(
     draws = [balanced_draw(train_v.Y, per_affordance=per_affordance, seed=int(s)) for s in seeds]
     jobs = (delayed(_fit_predict)(factory, train_v, d, test_v.X, min_confidence) for d in draws)
     confidences, scores = np.array(
-        _run_jobs(jobs, runs, n_jobs, progress, f"{name}: runs")
+        run_tasks(
+            jobs,
+            total=runs,
+            n_jobs=n_jobs,
+            progress=progress,
+            description=f"{name}: runs",
+            leave=False,
+        )
     ).swapaxes(0, 1)
     return EvaluationResult(
         name,
@@ -234,7 +236,14 @@ def leave_one_object_out(
         delayed(_fit_predict)(factory, v, drawn, v.X[v.groups == obj], min_confidence)
         for obj, _, drawn in folds
     )
-    predictions = _run_jobs(jobs, len(folds), n_jobs, progress, f"{name}: folds x runs")
+    predictions = run_tasks(
+        jobs,
+        total=len(folds),
+        n_jobs=n_jobs,
+        progress=progress,
+        description=f"{name}: folds x runs",
+        leave=False,
+    )
     confidences, scores = np.zeros((2, runs) + v.Y.shape)
     for (obj, run, _), predicted in zip(folds, predictions):
         confidences[run, v.groups == obj], scores[run, v.groups == obj] = predicted
