@@ -28,7 +28,11 @@ __all__ = ["KITCHEN_OBJECTS", "KITCHEN_VIEW_VERSION", "kitchen_views"]
 #: Objects per kitchen scene, the test object included (as in the replacement evaluation).
 KITCHEN_OBJECTS = 5
 #: Version of what makes a kitchen view (layout, scene, pipeline choice): in the cache key.
-KITCHEN_VIEW_VERSION = 1
+KITCHEN_VIEW_VERSION = 2
+#: Objects lie as they come to rest, however far that is from their mesh's upright (a spoon
+#: modelled standing lies on the table); and up to this long (the table region is 0.52 m
+#: deep): a test set is what a kitchen holds, not what the replacement scenes' limits keep.
+_MAX_TILT_DEG, _MAX_EXTENT = 180.0, 0.42
 
 
 #: Layout seeds tried for one view before it counts as not placed (a crowded draw can fail).
@@ -64,7 +68,12 @@ def _scene(corpus, object_id, seed, n_objects):
     for attempt in np.random.SeedSequence([seed]).generate_state(_ATTEMPTS):
         try:
             layout = kitchen_layout(
-                corpus, n_objects=n_objects, seed=int(attempt) % 2**31, require=(object_id,)
+                corpus,
+                n_objects=n_objects,
+                seed=int(attempt) % 2**31,
+                require=(object_id,),
+                max_tilt_deg=_MAX_TILT_DEG,
+                max_extent=_MAX_EXTENT,
             )
         except RuntimeError:  # the object or enough others did not fit this draw
             continue
