@@ -30,6 +30,9 @@ without a copy; Ky comes from the few distinct label vectors; Q is released
 before anything else is computed. LIBSVM's SMO then needs a few thousand
 iterations, each O(n). Predictions, including the in-sample ones the
 calibration needs, are kernels against the support vectors only, in row blocks.
+Above APPROX_ABOVE (20,000) views solver="auto" takes the approximate primal route
+instead (Nystroem landmarks, the same one-class problem over explicit features: section 8.11,
+learn/nystroem.py, learn/primal_solver.py), whose memory is linear in n.
 
 Each ambiguity of the paper is a constructor flag; the defaults are the
 documented choices (docs/algorithms.md: centred embedding, closeness confidences,
