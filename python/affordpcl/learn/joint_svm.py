@@ -111,7 +111,8 @@ class JointSVM(ConfidenceMixin, ClassifierMixin, BaseEstimator):
         confidences (largest TPR - FPR; section 9.6), which costs n_calibration_folds more
         fits; a number is used as given.
     n_calibration_folds : int >= 2, default 5; folds for out-of-fold calibration and "roc".
-    tol : float, default 1e-3; LIBSVM stopping tolerance.
+    tol : float, default 1e-3; LIBSVM stopping tolerance (the primal route's L-BFGS tolerances
+        scale with it: section 8.11).
     cache_size : float, default 500 (MB); LIBSVM kernel cache.
     shrinking : bool, default True; LIBSVM's shrinking heuristic.
     solver : "auto" (default), "dual" or "primal_approx"
