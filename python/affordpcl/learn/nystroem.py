@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .kernels import kernel_blocks, normalized_polynomial_kernel
 
@@ -86,11 +87,15 @@ def landmark_kernel(
     else:
         index = np.sort(rng.choice(len(X), size=n_components, replace=False))
     landmarks = np.ascontiguousarray(X[index])
-    gram = normalized_polynomial_kernel(landmarks, landmarks, degree=degree, coef0=coef0)
-    values, vectors = np.linalg.eigh((gram + gram.T) / 2)
-    keep = values > EIGENVALUE_FLOOR * values.max()
-    projection = (vectors[:, keep] / np.sqrt(values[keep])).T
-    rows = np.empty((len(X), len(landmarks)), dtype=np.float32)
-    for block_rows, block in kernel_blocks(X, landmarks, degree=degree, coef0=coef0):
-        rows[block_rows] = block
+    # One BLAS thread: on this shared 2-core machine the eigendecomposition of a 2,000 x 2,000
+    # Gram took 1.6 s on one thread against 8.1 s on two, and the 20,000 x 2,000 kernel 1.2 s
+    # against 1.6 s (section 8.11).
+    with threadpool_limits(1, "blas"):
+        gram = normalized_polynomial_kernel(landmarks, landmarks, degree=degree, coef0=coef0)
+        values, vectors = np.linalg.eigh((gram + gram.T) / 2)
+        keep = values > EIGENVALUE_FLOOR * values.max()
+        projection = (vectors[:, keep] / np.sqrt(values[keep])).T
+        rows = np.empty((len(X), len(landmarks)), dtype=np.float32)
+        for block_rows, block in kernel_blocks(X, landmarks, degree=degree, coef0=coef0):
+            rows[block_rows] = block
     return LandmarkKernel(landmarks, rows, np.ascontiguousarray(projection))
