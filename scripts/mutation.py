@@ -7,7 +7,7 @@ time, running the target's tests against it: the work tree is never touched. A m
 killed when a test fails (or the run times out), survives otherwise; the score is the killed
 share. Results: build/mutation/summary.json and one table row per target on stdout.
 
-    python scripts/mutation.py [--only NAME ...] [--timeout S] [--dry-run]
+    python scripts/mutation.py [--only NAME ...] [--timeout S] [--dry-run | --retest]
 """
 
 from __future__ import annotations
@@ -182,16 +182,61 @@ def run(name: str, package: Path, timeout: float, dry_run: bool = False) -> dict
     }
 
 
+def retest(name: str, package: Path, timeout: float) -> dict:
+    """Run the survivors of the target's last session again, against the tests as they are now
+    (after tests were added to kill them); the session itself is left as it was."""
+    module_rel, functions, tests = TARGETS[name]
+    module = package / "affordpcl" / module_rel
+    config = _config(name, module, functions, tests, package, timeout)
+    command = config.read_text().split("test-command = ", 1)[1].splitlines()[0]
+    with sqlite3.connect(WORK / f"{name}.sqlite") as db:
+        survivors = db.execute(
+            "SELECT s.operator_name, s.occurrence FROM work_results r JOIN mutation_specs s "
+            "ON s.job_id = r.job_id WHERE r.test_outcome = 'SURVIVED'"
+        ).fetchall()
+    still = []
+    for operator, occurrence in survivors:
+        result = subprocess.run(
+            [
+                _tool("cosmic-ray"),
+                "mutate-and-test",
+                str(module),
+                operator,
+                str(occurrence),
+                json.loads(command),
+            ],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        if json.loads(result.stdout.strip().splitlines()[-1])["test_outcome"] == "survived":
+            still.append(f"{operator} #{occurrence}")
+    return {"retested": len(survivors), "still_surviving": still}
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="+", choices=sorted(TARGETS), default=list(TARGETS))
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds per mutant")
     parser.add_argument("--dry-run", action="store_true", help="count the mutants, run none")
+    parser.add_argument(
+        "--retest", action="store_true", help="run the last session's survivors again"
+    )
     args = parser.parse_args(argv)
     WORK.mkdir(parents=True, exist_ok=True)
     package = _copy_package()
     summary_path = WORK / "summary.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {}
+    if args.retest:
+        summary = json.loads(summary_path.read_text())
+        for name in args.only:
+            summary[name]["retest"] = retest(name, package, args.timeout)
+            summary_path.write_text(json.dumps(summary, indent=2))
+            r = summary[name]
+            left = len(r["retest"]["still_surviving"])
+            score = (r["killed"] + r["survived"] - left) / (r["killed"] + r["survived"])
+            print(f"{name}: {left} of {r['survived']} survivors left, score {100 * score:.1f} %")
+        return 0
     if args.dry_run:
         for name in args.only:
             print(run(name, package, args.timeout, dry_run=True))

@@ -85,3 +85,19 @@ def test_bge_rejects_bad_input():
         BGe(pd.DataFrame({"a": [1.0, 2.0, 3.0], "b": [1.0, 1.0, 1.0]}))
     with pytest.raises(ValueError, match="alpha_w"):
         BGe(pd.DataFrame({"a": [1.0, 2.0, 3.0], "b": [1.0, 0.0, 2.0]}), alpha_w=2.0)
+
+
+def test_a_graph_scores_the_marginals_of_its_families():
+    """log p(D | G) = sum over nodes of log p(D_family) - log p(D_parents), with p of the empty
+    set 1: the empty graph scores the product of the single marginals, and one edge replaces
+    two of them by their pair's. (A constant added for roots would shift graphs by their
+    number of roots, which equivalence tests cannot see.)"""
+    frame = gaussian_sample(200, seed=2)[["size", "pos", "grip"]]
+    score = BGe(frame)
+    single = {c: score.log_marginal([c]) for c in frame.columns}
+    assert structure_score(frame, [], "bge") == pytest.approx(sum(single.values()), rel=1e-12)
+    assert score.local_score("grip", ()) == pytest.approx(single["grip"], rel=1e-12)
+    one_edge = structure_score(frame, [("size", "grip")], "bge")
+    assert one_edge == pytest.approx(
+        score.log_marginal(["size", "grip"]) + single["pos"], rel=1e-12
+    )
