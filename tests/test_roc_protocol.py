@@ -52,6 +52,49 @@ def test_roc_input_errors():
         roc_curve([1, 0], [0.5])
 
 
+def test_the_area_closes_the_curve_at_both_corners():
+    """One threshold, one point (FPR 1/2, TPR 1): the area runs (0, 0) -> point -> (1, 1),
+    1/4 + 1/2; the closing corners are added, not read from the curve."""
+    curve = roc_curve([1, 0, 0, 1], [0.9, 0.6, 0.1, 0.7], thresholds=[0.5])
+    np.testing.assert_array_equal(curve.fpr, [0.5])
+    np.testing.assert_array_equal(curve.tpr, [1.0])
+    assert curve.auc == pytest.approx(0.75, abs=1e-12)
+    # Only (0.5, 0.5): the diagonal's area.
+    half = roc_curve([1, 1, 0, 0], [0.7, 0.6, 0.7, 0.6], thresholds=[0.65])
+    assert half.auc == pytest.approx(0.5, abs=1e-12)
+
+
+def test_the_default_grid_is_paper_1s_hundredths():
+    curve = roc_curve([1, 0], [0.6, 0.2])
+    np.testing.assert_allclose(curve.thresholds, np.arange(101) / 100, atol=1e-15)
+    with pytest.raises(AttributeError):  # curves are values: frozen
+        curve.auc_grid = None  # type: ignore[misc]
+
+
+def test_averaging_is_per_threshold_in_both_rates():
+    truth = np.array([1, 0, 1, 0])
+    curves = [roc_curve(truth, s) for s in ([0.9, 0.1, 0.8, 0.2], [0.2, 0.8, 0.9, 0.1])]
+    curves.append(roc_curve(truth, [0.5, 0.5, 0.4, 0.3]))
+    averaged = average_roc(curves, exact_aucs=[1.0, 0.5, 0.75])
+    np.testing.assert_allclose(averaged.mean.fpr, np.mean([c.fpr for c in curves], axis=0))
+    np.testing.assert_allclose(averaged.mean.tpr, np.mean([c.tpr for c in curves], axis=0))
+    assert averaged.aucs == [1.0, 0.5, 0.75]
+    for wrong in ([1.0, 0.5], [1.0, 0.5, 0.75, 0.2]):
+        with pytest.raises(ValueError, match="exact AUCs"):
+            average_roc(curves, exact_aucs=wrong)
+
+
+def test_roc_needs_both_classes_and_one_size():
+    for truth in ([1, 1], [0, 0]):
+        with pytest.raises(ValueError, match="positive and negative"):
+            roc_curve(truth, [0.5, 0.5])
+        with pytest.raises(ValueError, match="positive and negative"):
+            rank_auc(truth, [0.5, 0.5])
+    for scores in ([0.5], [0.5, 0.5, 0.5]):
+        with pytest.raises(ValueError, match="differ in size"):
+            roc_curve([1, 0], scores)
+
+
 def test_balanced_draw():
     Y = np.zeros((1000, 3), dtype=int)
     Y[:900, 0] = 1  # common
