@@ -105,10 +105,10 @@ def main() -> None:
     per_view = rows["views"]["1 worker(s)"] / n_views
     efficiency = rows["views"]["efficiency at 2"]
     for nodes, cores in ((32, 2), (32, 16)):
-        hours = 1e6 * per_view / (nodes * cores * efficiency) / 3600
+        minutes = 1e6 * per_view / (nodes * cores * efficiency) / 60
         print(
-            f"on paper: 10^6 views on {nodes} nodes x {cores} cores at {per_view * 1e3:.0f} ms per "
-            f"view and efficiency {efficiency:.2f}: {hours:.1f} h"
+            f"on paper: 10^6 views on {nodes} nodes x {cores} cores at {per_view * 1e3:.1f} ms per "
+            f"view and efficiency {efficiency:.2f}: {minutes:.1f} min"
         )
     if args.json:
         with open(args.json, "w") as out:
