@@ -256,3 +256,30 @@ def test_an_affordance_constant_in_training_gets_gamma_zero_and_its_rate(data):
     # eta = 0 for the always-present label: closeness p = 1 / (1 + e^-5) on every sample.
     np.testing.assert_allclose(scores[:, 0], 1 / (1 + np.exp(-MU_LOGISTIC / SIGMA)))
     assert np.all(scores[:, 1] == 0)
+
+
+def test_predict_thresholds_the_confidences_inclusively_and_never_a_zero(data, variants):
+    """predict (learn/_confidence_api.py): s >= tau and s > 0; tau in [0, 1] both ends
+    included; a baseline's default tau is 0.5; classes_ and the estimator tags say 0/1
+    multi-label."""
+    from affordpcl.learn import KNeighborsBaseline
+
+    X, Y = data
+    model = variants[("closeness", "per_affordance")]
+    scores = model.predict_confidence(X)
+    tau = float(np.median(scores[scores > 0]))  # a threshold some scores equal exactly
+    np.testing.assert_array_equal(model.predict(X, threshold=tau), (scores >= tau) & (scores > 0))
+    assert model.predict(X, threshold=tau)[scores == tau].all()
+    np.testing.assert_array_equal(model.predict(X, threshold=0.0), scores > 0)
+    assert not model.predict(X, threshold=1.0).any()  # confidences stay below 1 here
+    for bad in (-0.1, 1.1):
+        with pytest.raises(ValueError, match="threshold"):
+            model.predict(X, threshold=bad)
+    knn = KNeighborsBaseline().fit(X, Y)
+    np.testing.assert_array_equal(knn.predict(X), knn.predict(X, threshold=0.5))
+    assert not np.array_equal(knn.predict(X), knn.predict(X, threshold=0.3))
+    assert [c.tolist() for c in model.classes_] == [[0, 1]] * Y.shape[1]
+    tags = model.__sklearn_tags__()
+    assert tags.target_tags.multi_output and not tags.target_tags.single_output
+    assert tags.target_tags.required and tags.input_tags.positive_only
+    assert tags.classifier_tags.multi_label and not tags.classifier_tags.multi_class
