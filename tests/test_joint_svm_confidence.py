@@ -267,9 +267,10 @@ def test_predict_thresholds_the_confidences_inclusively_and_never_a_zero(data, v
     X, Y = data
     model = variants[("closeness", "per_affordance")]
     scores = model.predict_confidence(X)
-    tau = float(np.median(scores[scores > 0]))  # a threshold some scores equal exactly
+    positive = np.sort(scores[scores > 0])
+    tau = float(positive[len(positive) // 2])  # a threshold that one score equals exactly
     np.testing.assert_array_equal(model.predict(X, threshold=tau), (scores >= tau) & (scores > 0))
-    assert model.predict(X, threshold=tau)[scores == tau].all()
+    assert (scores == tau).any() and model.predict(X, threshold=tau)[scores == tau].all()
     np.testing.assert_array_equal(model.predict(X, threshold=0.0), scores > 0)
     assert not model.predict(X, threshold=1.0).any()  # confidences stay below 1 here
     for bad in (-0.1, 1.1):
