@@ -116,28 +116,16 @@ def test_composite_log_prints_the_prediction_table_and_plots(tables, tmp_path, c
     assert "predicted against observed" in capsys.readouterr().out
 
 
+def _grip_query(table, evidence: str, out) -> dict:
+    """The JSON query of `learn-bn TABLE --score bge --method ges` for grip given `evidence`."""
+    args = ["learn-bn", str(table), "--score", "bge", "--method", "ges", "--query", evidence]
+    assert main([*args, "--target", "grip", "--json", str(out)]) == 0
+    return json.loads(out.read_text())["query"]
+
+
 def test_gaussian_table_with_bge_and_discretised_table(tables, tmp_path):
     out = tmp_path / "g.json"
-    assert (
-        main(
-            [
-                "learn-bn",
-                str(tables["gauss"]),
-                "--score",
-                "bge",
-                "--method",
-                "ges",
-                "--query",
-                "pos=1.0",
-                "--target",
-                "grip",
-                "--json",
-                str(out),
-            ]
-        )
-        == 0
-    )
-    query = json.loads(out.read_text())["query"]
+    query = _grip_query(tables["gauss"], "pos=1.0", out)
     assert query["type"] == "continuous" and query["sd"] > 0
     # grip = b_size size + b_pos pos + b_ecc ecc + N(0, 1) with standard normal roots, so
     # grip | pos = 1 ~ N(b_pos, 1 + b_size^2 + b_ecc^2): 0.529 and sd 1.618 (learned from
@@ -148,26 +136,7 @@ def test_gaussian_table_with_bge_and_discretised_table(tables, tmp_path):
     assert query["sd"] == pytest.approx(sd, abs=0.08)
     # With every parent given, the conditional is the generating regression itself.
     evidence = {"size": 1.0, "pos": 0.5, "ecc": -1.0}
-    assert (
-        main(
-            [
-                "learn-bn",
-                str(tables["gauss"]),
-                "--score",
-                "bge",
-                "--method",
-                "ges",
-                "--query",
-                ",".join(f"{k}={v}" for k, v in evidence.items()),
-                "--target",
-                "grip",
-                "--json",
-                str(out),
-            ]
-        )
-        == 0
-    )
-    query = json.loads(out.read_text())["query"]
+    query = _grip_query(tables["gauss"], ",".join(f"{k}={v}" for k, v in evidence.items()), out)
     mean = sum(beta[(k, "grip")] * v for k, v in evidence.items())
     assert query["mean"] == pytest.approx(mean, abs=0.1)
     assert query["sd"] == pytest.approx(1.0, abs=0.05)
