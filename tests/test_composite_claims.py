@@ -109,14 +109,14 @@ def test_an_ignored_top_gives_the_bottoms_distance_exactly():
 
 
 def test_a_short_simulated_acquisition_finds_the_acquired_affordance():
-    """36 seeded interactions on the pybullet harness (40-45 s on the shared machine; 24 are
-    too few: the cart frame is never poked and objectBottom is missed): the wheel, the cart
-    frame and the cart (wheel under frame). The frame on top changes how far the wheel
-    travels, so all three are parents of distance (P2 Fig. 5). Measured at seed 0: wheel
-    50.7 cm (7 pokes), cart 39.7 cm (6 pokes)."""
+    """48 seeded interactions on the pybullet harness (about 25 s on the shared machine; with
+    the package's own hill climbing 36 are too few, objectBottom is then missed, and 24 never
+    poke the cart frame): the wheel, the cart frame and the cart (wheel under frame). The
+    frame on top changes how far the wheel travels, so all three are parents of distance (P2
+    Fig. 5)."""
     from affordpcl.robot import explore
 
-    report = composite_report(explore("acquisition", 36, seed=0, progress=False))
+    report = composite_report(explore("acquisition", 48, seed=0, progress=False))
     assert report.distance_parents() == {"action", "objectBottom", "objectTop"}
     rows = {(r.bottom, r.top): r for r in report.rows}
     wheel, cart = rows[("wheel", "none")], rows[("wheel", "cartFrame")]

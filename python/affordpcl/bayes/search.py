@@ -113,8 +113,9 @@ class _Climb:
         gains = np.full((3, n, n), -np.inf)
         gains[ADD][add_ok] = self.gain[add_ok]
         gains[REMOVE][remove_ok] = self.gain[remove_ok]
-        flips = self.gain.T + self.gain
-        flips[np.isnan(flips)] = -np.inf  # +inf + -inf: a reversal out of an impossible state
+        with np.errstate(invalid="ignore"):  # +inf + -inf: a reversal out of an impossible
+            flips = self.gain.T + self.gain  # state, set to -inf next: no warning for it
+        flips[np.isnan(flips)] = -np.inf
         gains[FLIP][flip_ok] = flips[flip_ok]
         best = gains.max()
         if not np.isfinite(best):
