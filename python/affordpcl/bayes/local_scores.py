@@ -81,7 +81,8 @@ class IndexedScore(BaseStructureScore):
         return self.score_of(self.index_[variable], frozenset(self.index_[p] for p in parents))
 
     def _compute(self, child: int, parents: tuple) -> float:
-        raise NotImplementedError
+        """The uncached local score: what each score (Gaussian, discrete, CLG) defines."""
+        raise NotImplementedError(f"{type(self).__name__} does not define its local score")
 
 
 def _penalty_weight(penalty: str, n_rows: int) -> float:
